@@ -1,0 +1,89 @@
+//! The `covalid` command line: clap derive, one subcommand a job.
+//!
+//! Exit codes a CI gate can trust: 0 success (agreement), 1 disagreement, 2 bad input (flags,
+//! scenario, pose, paths), 3 an internal failure (a bug, or a solver that did not converge).
+
+mod modes;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Why a command failed, which decides the exit code.
+#[derive(Debug)]
+pub enum Failure {
+    /// The user's input is wrong: exit code 2.
+    Input(anyhow::Error),
+    /// Something went wrong inside: exit code 3.
+    Internal(anyhow::Error),
+}
+
+impl Failure {
+    fn input(e: impl Into<anyhow::Error>) -> Self {
+        Failure::Input(e.into())
+    }
+    fn internal(e: impl Into<anyhow::Error>) -> Self {
+        Failure::Internal(e.into())
+    }
+}
+
+/// Exit code for bad input.
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code for an internal failure.
+pub const EXIT_INTERNAL: u8 = 3;
+
+/// covalid: FE substructure model of the A3 parallel spindle head, and its co-validation.
+///
+/// With no subcommand, runs `modes` on the built-in default scenario (the paper's prototype).
+#[derive(Debug, Parser)]
+#[command(name = "covalid", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Natural frequencies, modal masses and energy shares of the FE model at one pose.
+    Modes(modes::ModesArgs),
+}
+
+/// Run the command line; the process's exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Modes(args)) => modes::run(&args),
+        None => modes::run(&modes::ModesArgs::default()),
+    };
+    match result {
+        Ok(code) => code,
+        Err(Failure::Input(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
+        Err(Failure::Internal(e)) => {
+            eprintln!("internal error: {e:#}");
+            ExitCode::from(EXIT_INTERNAL)
+        }
+    }
+}
+
+/// Parse `PSI_DEG,THETA_DEG,Z_MM` (clap value parser: its errors exit with code 2).
+fn parse_pose(text: &str) -> Result<crate::scenario::PoseSpec, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [psi, theta, z] = parts.as_slice() else {
+        return Err(format!(
+            "expected three comma-separated numbers PSI_DEG,THETA_DEG,Z_MM, got {} part(s)",
+            parts.len()
+        ));
+    };
+    let num = |name: &str, s: &str| {
+        s.parse::<f64>()
+            .map_err(|_| format!("{name} = '{s}' is not a number"))
+    };
+    Ok(crate::scenario::PoseSpec {
+        psi_deg: num("PSI_DEG", psi)?,
+        theta_deg: num("THETA_DEG", theta)?,
+        z_mm: num("Z_MM", z)?,
+    })
+}

@@ -1,0 +1,182 @@
+//! `covalid modes`: the FE model's lowest modes at one pose, as a table or JSON, optionally
+//! with K, M and the DOF map exported.
+
+use std::{path::PathBuf, process::ExitCode};
+
+use anyhow::Context;
+use covalid_model::{ModalParams, ModelError, analyze};
+
+use super::{Failure, parse_pose};
+use crate::{
+    export,
+    report::ModesReport,
+    scenario::{self, PoseSpec},
+};
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModesArgs {
+    /// Scenario: a built-in name, a TOML file, or a name under ./scenarios/.
+    #[arg(default_value = "a3-prototype")]
+    pub scenario: String,
+    /// Pose as PSI_DEG,THETA_DEG,Z_MM [default: 0,0,H_max of the scenario].
+    #[arg(long, value_name = "PSI_DEG,THETA_DEG,Z_MM", value_parser = parse_pose, allow_hyphen_values = true)]
+    pub pose: Option<PoseSpec>,
+    /// Number of lowest modes to report.
+    #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..))]
+    pub modes: u32,
+    /// Elements per limb, overriding the scenario's model.elements_per_limb (2 to 200).
+    #[arg(long, value_name = "n", value_parser = clap::value_parser!(u32).range(2..=200))]
+    pub elements: Option<u32>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write K.npy, M.npy, dofs.csv and modes.json to DIR.
+    #[arg(long, value_name = "DIR")]
+    pub export: Option<PathBuf>,
+    /// Let --export replace files it wrote before.
+    #[arg(long)]
+    pub force: bool,
+}
+
+impl Default for ModesArgs {
+    fn default() -> Self {
+        Self {
+            scenario: "a3-prototype".into(),
+            pose: None,
+            modes: 6,
+            elements: None,
+            json: false,
+            export: None,
+            force: false,
+        }
+    }
+}
+
+pub fn run(args: &ModesArgs) -> Result<ExitCode, Failure> {
+    let mut scenario = scenario::load(&args.scenario).map_err(Failure::input)?;
+    if let Some(n) = args.elements {
+        scenario.params.mesh.elements_per_limb = n as usize;
+    }
+    let pose = match args.pose {
+        Some(p) => scenario::validate_cli_pose(&scenario, p).map_err(Failure::input)?,
+        None => scenario.home_pose(),
+    };
+    let dofs = 18 * scenario.params.mesh.elements_per_limb + 24;
+    if args.modes as usize > dofs {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--modes = {} is not allowed: from 1 to the model's {dofs} DOFs",
+            args.modes
+        )));
+    }
+    let analysis = analyze(
+        &scenario.params,
+        &pose.to_pose(),
+        &ModalParams {
+            modes: args.modes as usize,
+        },
+    )
+    .map_err(|e| match e {
+        ModelError::Unreachable { .. } | ModelError::InvalidParameter { .. } => Failure::input(e),
+        other => Failure::internal(other),
+    })?;
+    let report = ModesReport::new(&scenario, &pose, &analysis);
+    if let Some(dir) = &args.export {
+        let written = export::export_model(dir, &analysis.assembly, &report, args.force).map_err(
+            |e| match e {
+                export::ExportError::WouldOverwrite { .. }
+                | export::ExportError::NotADirectory(_) => Failure::input(e),
+                other => Failure::internal(other),
+            },
+        )?;
+        if !args.json {
+            for path in &written {
+                eprintln!("wrote {}", path.display());
+            }
+        }
+    }
+    if args.json {
+        let text = serde_json::to_string_pretty(&report)
+            .context("serialising the report")
+            .map_err(Failure::internal)?;
+        println!("{text}");
+    } else {
+        print_table(&report);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn pct(x: f64) -> String {
+    format!("{:5.1}", 100.0 * x)
+}
+
+/// The platform motion that carries most of the platform's kinetic energy, e.g. "z" or "rot u".
+fn dominant_platform_motion(split: &[f64; 6]) -> String {
+    const NAMES: [&str; 6] = ["x", "y", "z", "rot u", "rot v", "rot w"];
+    let mut order: Vec<usize> = (0..6).collect();
+    order.sort_by(|&a, &b| split[b].total_cmp(&split[a]));
+    let parts: Vec<String> = order
+        .iter()
+        .take_while(|&&i| split[i] >= 0.2)
+        .map(|&i| format!("{} {:.0}%", NAMES[i], 100.0 * split[i]))
+        .collect();
+    if parts.is_empty() {
+        "-".into()
+    } else {
+        parts.join(", ")
+    }
+}
+
+fn print_table(r: &ModesReport) {
+    println!(
+        "{}: psi {} deg, theta {} deg, z {} mm  ({} DOFs, {} {} elements per limb{})",
+        r.scenario,
+        r.pose.psi_deg,
+        r.pose.theta_deg,
+        r.pose.z_mm,
+        r.dofs,
+        r.elements_per_limb,
+        r.beam_theory,
+        if r.r_joint_free_about_revolute_axis {
+            ", R joints free about their axes"
+        } else {
+            ""
+        },
+    );
+    println!(
+        "limb d (mm): {}",
+        r.limbs
+            .iter()
+            .map(|l| format!("{:.2}", l.d_mm))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    println!();
+    println!(
+        "{:>4} {:>10} {:>9}  {:>14} {:>6}  {:>6} {:>6} {:>6}  platform motion",
+        "mode", "freq Hz", "modal kg", "kinetic %: plat", "limbs", "bodies", "S jnt", "R jnt"
+    );
+    for m in &r.modes {
+        let k = &m.kinetic_energy_share;
+        let s = &m.strain_energy_share;
+        let sum = |v: &[f64; 3]| v.iter().sum::<f64>();
+        println!(
+            "{:>4} {:>10.3} {:>9.1}  {:>15} {:>6}  {:>6} {:>6} {:>6}  {}",
+            m.mode,
+            m.frequency_hz,
+            m.modal_mass,
+            pct(k.platform),
+            pct(sum(&k.limbs)),
+            pct(sum(&s.limb_bodies)),
+            pct(sum(&s.s_joints)),
+            pct(sum(&s.r_joints)),
+            dominant_platform_motion(&k.platform_split_xyz_uvw),
+        );
+    }
+    println!();
+    println!(
+        "kinetic energy: platform / limbs (with joint masses); strain energy: limb bodies / S joints / R joints."
+    );
+    println!(
+        "modal mass: shape scaled to a largest nodal translation of 1 m. --json for per-limb shares."
+    );
+}

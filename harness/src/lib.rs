@@ -1,0 +1,9 @@
+//! # covalid (harness)
+//!
+//! The only crate that knows formats: scenario TOML in; tables, JSON, CSV and NumPy files out;
+//! the `covalid` command line. The numerics live in `covalid-model`.
+
+pub mod cli;
+pub mod export;
+pub mod report;
+pub mod scenario;

@@ -1,0 +1,169 @@
+//! Validation scenarios: TOML files (or the built-in prototype) parsed in two steps, as ripgrep
+//! does with its flags: [`raw`] mirrors the file, [`validate`] checks every value and builds the
+//! model's typed, SI-unit parameters. Errors name the field, the value and what is allowed.
+
+pub mod raw;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use covalid_model::{A3Params, Pose};
+
+pub use validate::PoseSpec;
+
+/// The built-in default scenario: the paper's prototype (spec §7). The committed
+/// `scenarios/a3-prototype.toml` *is* this text, so the two cannot drift apart.
+pub const PROTOTYPE_TOML: &str = include_str!("../../../scenarios/a3-prototype.toml");
+
+/// Built-in scenarios by name.
+pub const BUILT_IN: &[(&str, &str)] = &[("a3-prototype", PROTOTYPE_TOML)];
+
+/// Where a scenario came from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Source {
+    /// A built-in, by name.
+    BuiltIn(&'static str),
+    /// A file.
+    File(PathBuf),
+}
+
+impl std::fmt::Display for Source {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Source::BuiltIn(name) => write!(f, "built-in {name}"),
+            Source::File(path) => write!(f, "{}", path.display()),
+        }
+    }
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Its name (the file's `name` key).
+    pub name: String,
+    /// Its description.
+    pub description: String,
+    /// Where it came from.
+    pub source: Source,
+    /// The TOML text as read, kept for reports and recordings.
+    pub text: String,
+    /// The model parameters, SI units.
+    pub params: A3Params,
+    /// The work-plane height H_max, m.
+    pub h_max_m: f64,
+    /// Working stroke of the limbs, m (not used by the modal model).
+    pub stroke_m: f64,
+    /// Largest tilt of the workspace, rad.
+    pub theta_max_rad: f64,
+    /// The poses the scenario is checked at (at least one).
+    pub poses: Vec<PoseSpec>,
+}
+
+impl Scenario {
+    /// The home pose on the work plane, (0, 0, H_max).
+    pub fn home_pose(&self) -> PoseSpec {
+        PoseSpec {
+            psi_deg: 0.0,
+            theta_deg: 0.0,
+            z_mm: self.h_max_m * 1e3,
+        }
+    }
+}
+
+/// Bad input in a scenario or on the command line: the program exits with code 2.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// A value outside its allowed range.
+    #[error("{origin}: {field} = {value} is not allowed: {allowed}")]
+    Invalid {
+        /// The file or argument it came from.
+        origin: String,
+        /// The field, dotted as in the file (`s_joint.short_axis.x_n_per_um`).
+        field: String,
+        /// The value given, as text.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// The file is not valid TOML or not of the scenario's shape.
+    #[error("{origin}: {message}")]
+    Parse {
+        /// The file it came from.
+        origin: String,
+        /// The parser's message (it names the key and the line).
+        message: String,
+    },
+    /// No scenario of that name or path.
+    #[error(
+        "scenario '{name}' not found: it is not a file, not a built-in ({builtins}), \
+         and there is no scenarios/{name}.toml"
+    )]
+    NotFound {
+        /// What was asked for.
+        name: String,
+        /// The built-in names.
+        builtins: String,
+    },
+    /// The file exists but cannot be read.
+    #[error("cannot read scenario {path}: {message}")]
+    Unreadable {
+        /// The path.
+        path: String,
+        /// The OS's message.
+        message: String,
+    },
+}
+
+/// Load a scenario by path, built-in name, or name under `scenarios/` (in that order).
+pub fn load(spec: &str) -> Result<Scenario, ScenarioError> {
+    let path = Path::new(spec);
+    if path.is_file() {
+        return load_file(path);
+    }
+    if let Some((name, text)) = BUILT_IN.iter().find(|(name, _)| *name == spec) {
+        return parse(text, Source::BuiltIn(name));
+    }
+    let in_folder = Path::new("scenarios").join(format!("{spec}.toml"));
+    if !spec.contains(['/', '\\']) && in_folder.is_file() {
+        return load_file(&in_folder);
+    }
+    Err(ScenarioError::NotFound {
+        name: spec.to_string(),
+        builtins: BUILT_IN
+            .iter()
+            .map(|(n, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", "),
+    })
+}
+
+/// Load a scenario file.
+pub fn load_file(path: &Path) -> Result<Scenario, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Unreadable {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    parse(&text, Source::File(path.to_path_buf()))
+}
+
+/// Parse and validate scenario text.
+pub fn parse(text: &str, source: Source) -> Result<Scenario, ScenarioError> {
+    let origin = source.to_string();
+    let raw: raw::RawScenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        origin: origin.clone(),
+        message: e.to_string().trim_end().to_string(),
+    })?;
+    validate::validate(raw, text.to_string(), source)
+}
+
+/// Check a pose given on the command line against the scenario's geometry.
+pub fn validate_cli_pose(scenario: &Scenario, pose: PoseSpec) -> Result<PoseSpec, ScenarioError> {
+    validate::check_pose(&scenario.params, pose, "command line", "--pose")
+}
+
+impl PoseSpec {
+    /// The model's pose (SI units).
+    pub fn to_pose(&self) -> Pose {
+        Pose::from_deg_mm(self.psi_deg, self.theta_deg, self.z_mm)
+    }
+}

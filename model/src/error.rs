@@ -1,0 +1,44 @@
+//! The model's error type: what can go wrong inside the numerics, with the quantities that
+//! explain it. Callers (the harness) turn these into messages for people.
+
+/// Errors of the FE substructure model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A limb's joint distance `d_i = |A_i - B_i|` is outside `(0, L)`: the pose cannot be
+    /// reached by the limb body of length `L` (spec §1).
+    #[error(
+        "pose unreachable: limb {limb} needs d = {d_mm:.3} mm between its S and R joints, \
+         but d must lie strictly between 0 and the limb length {length_mm:.3} mm"
+    )]
+    Unreachable {
+        /// Limb number, 1 to 3.
+        limb: usize,
+        /// The distance the pose asks for, mm.
+        d_mm: f64,
+        /// The limb body length L, mm.
+        length_mm: f64,
+    },
+    /// A matrix that must be symmetric positive definite is not (its Cholesky factorisation or
+    /// its spectrum says so).
+    #[error("the {matrix} matrix is not positive definite (found at or near DOF {dof})")]
+    NotPositiveDefinite {
+        /// `"mass"` or `"stiffness"`.
+        matrix: &'static str,
+        /// A DOF index where the failure showed, 0-based in the global order.
+        dof: usize,
+    },
+    /// A parameter the model cannot work with (the harness validates earlier, with field names;
+    /// this is the model's own guard for callers that bypass it).
+    #[error("invalid model parameter {name} = {value}: {allowed}")]
+    InvalidParameter {
+        /// Parameter name as in the Rust API.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// The eigensolver did not converge.
+    #[error("the eigensolver did not converge")]
+    EigenNoConvergence,
+}

@@ -1,0 +1,67 @@
+//! # covalid-model
+//!
+//! The FE substructure model of the A3 parallel spindle head (Zhang, Li, Huang 2010), exactly
+//! as `a3-model-spec.md` fixes it: limbs as 12-DOF spatial beam elements, joints as lumped
+//! springs, a rigid platform, assembled by the compatibility conditions into global M and K;
+//! the generalized eigenproblem for the lowest natural frequencies and modes at a pose; Eq. 15
+//! for their sensitivities.
+//!
+//! Pure numerics: typed parameters in SI units in, typed results out. No files, no formats,
+//! no global state.
+//!
+//! ```
+//! use covalid_model::{A3Params, ModalParams, Pose, analyze};
+//! let a = analyze(&A3Params::prototype(), &Pose::from_deg_mm(0.0, 0.0, 775.0),
+//!                 &ModalParams::default()).unwrap();
+//! assert_eq!(a.assembly.dofs.len(), 18 * 10 + 24);
+//! assert!(a.modes.frequencies_hz[0] > 0.0);
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod assembly;
+pub mod beam;
+mod error;
+pub mod joints;
+pub mod kinematics;
+pub mod modal;
+pub mod params;
+pub mod platform;
+pub mod section;
+pub mod sensitivity;
+
+pub use assembly::{Assembly, Component, DofMap, assemble};
+pub use error::ModelError;
+pub use kinematics::{Pose, PoseGeometry, inverse_position};
+pub use modal::{EnergyShares, ModalParams, ModalSolution, ModeSummary};
+pub use params::{
+    A3Params, BeamTheory, Geometry, LumpedMasses, Material, MeshParams, PlatformParams,
+    RJointParams, SJointParams, SectionDims,
+};
+
+/// The model solved at one pose.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// The assembled matrices and the mechanism at the pose.
+    pub assembly: Assembly,
+    /// The lowest modes, ascending.
+    pub modes: ModalSolution,
+    /// Per mode: frequency, modal mass and energy shares.
+    pub summaries: Vec<ModeSummary>,
+}
+
+/// Assemble at `pose` and solve for the lowest `modal.modes` modes.
+pub fn analyze(
+    params: &A3Params,
+    pose: &Pose,
+    modal: &ModalParams,
+) -> Result<Analysis, ModelError> {
+    let assembly = assemble(params, pose)?;
+    let modes = modal::solve(&assembly.stiffness, &assembly.mass, modal)?;
+    let summaries = modal::summarize(&assembly, &modes);
+    Ok(Analysis {
+        assembly,
+        modes,
+        summaries,
+    })
+}

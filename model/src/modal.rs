@@ -1,0 +1,246 @@
+//! The generalized symmetric-definite eigenproblem K phi = omega^2 M phi (paper §4, Eq. 14;
+//! spec §6), solved with faer.
+//!
+//! M = L L^T (Cholesky), C = L^-1 K L^-T, C = U Lambda U^T (symmetric eigensolver), and
+//! phi = L^-T U. The shapes come out M-orthonormal and the frequencies ascending.
+
+use faer::{Mat, MatRef, Side};
+use nalgebra::{DMatrix, DVector};
+
+use crate::{
+    ModelError,
+    assembly::{Assembly, Component, MatrixKind},
+};
+
+/// What to compute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModalParams {
+    /// How many of the lowest modes to return. Default 6.
+    pub modes: usize,
+}
+
+impl Default for ModalParams {
+    fn default() -> Self {
+        Self { modes: 6 }
+    }
+}
+
+/// The lowest modes of an assembled model.
+#[derive(Debug, Clone)]
+pub struct ModalSolution {
+    /// Natural frequencies f_j = omega_j / (2 pi), Hz, ascending.
+    pub frequencies_hz: Vec<f64>,
+    /// Eigenvalues omega_j^2, (rad/s)^2, ascending.
+    pub eigenvalues: Vec<f64>,
+    /// Mode shapes as columns, M-orthonormal (phi_j^T M phi_k = delta_jk), shape (dofs, modes).
+    /// Each column's sign is fixed so that its largest-magnitude entry is positive.
+    pub shapes: DMatrix<f64>,
+}
+
+impl ModalSolution {
+    /// Number of modes held.
+    pub fn len(&self) -> usize {
+        self.frequencies_hz.len()
+    }
+    /// True when no mode is held.
+    pub fn is_empty(&self) -> bool {
+        self.frequencies_hz.is_empty()
+    }
+    /// Mode `j` as a vector.
+    pub fn shape(&self, j: usize) -> DVector<f64> {
+        self.shapes.column(j).into_owned()
+    }
+}
+
+fn to_faer(a: &DMatrix<f64>) -> Mat<f64> {
+    MatRef::from_column_major_slice(a.as_slice(), a.nrows(), a.ncols()).to_owned()
+}
+
+/// Solve for the `params.modes` lowest modes of `K phi = omega^2 M phi`.
+///
+/// Errors: [`ModelError::NotPositiveDefinite`] when M has no Cholesky factor or K has a
+/// non-positive eigenvalue among those asked for.
+pub fn solve(
+    stiffness: &DMatrix<f64>,
+    mass: &DMatrix<f64>,
+    params: &ModalParams,
+) -> Result<ModalSolution, ModelError> {
+    let n = mass.nrows();
+    let count = params.modes.min(n);
+    let m = to_faer(mass);
+    let llt = m
+        .llt(Side::Lower)
+        .map_err(|e| ModelError::NotPositiveDefinite {
+            matrix: "mass",
+            dof: match e {
+                faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => index,
+            },
+        })?;
+    let l = llt.L();
+    // C = L^-1 K L^-T, by two triangular solves and a transpose (K is symmetric).
+    let mut c = to_faer(stiffness);
+    l.solve_lower_triangular_in_place(c.as_mut());
+    let mut c = c.transpose().to_owned();
+    l.solve_lower_triangular_in_place(c.as_mut());
+    // Symmetrise away the rounding of the solves before the symmetric eigensolver.
+    let c = Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
+    let eig = c
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| ModelError::EigenNoConvergence)?;
+    let lambda = eig.S().column_vector();
+    let mut u = eig.U().subcols(0, count).to_owned();
+    // phi = L^-T U.
+    l.transpose().solve_upper_triangular_in_place(u.as_mut());
+
+    let mut eigenvalues = Vec::with_capacity(count);
+    let mut shapes = DMatrix::zeros(n, count);
+    for j in 0..count {
+        let value = lambda[j];
+        if value <= 0.0 {
+            return Err(ModelError::NotPositiveDefinite {
+                matrix: "stiffness",
+                dof: j,
+            });
+        }
+        eigenvalues.push(value);
+        let col = u.col(j);
+        let pivot = (0..n)
+            .max_by(|&a, &b| col[a].abs().total_cmp(&col[b].abs()))
+            .unwrap_or(0);
+        let sign = if col[pivot] < 0.0 { -1.0 } else { 1.0 };
+        for i in 0..n {
+            shapes[(i, j)] = sign * col[i];
+        }
+    }
+    let frequencies_hz = eigenvalues
+        .iter()
+        .map(|w2| w2.sqrt() / (2.0 * std::f64::consts::PI))
+        .collect();
+    Ok(ModalSolution {
+        frequencies_hz,
+        eigenvalues,
+        shapes,
+    })
+}
+
+/// Where a mode's energy is: shares (fractions summing to 1) of the peak kinetic energy
+/// `phi^T M_c phi / phi^T M phi` and of the strain energy `phi^T K_c phi / phi^T K phi`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EnergyShares {
+    /// Kinetic: the platform.
+    pub kinetic_platform: f64,
+    /// Kinetic: each limb body (beam mass plus its lumped m_s, m_r, m_c).
+    pub kinetic_limb: [f64; 3],
+    /// Strain: each limb body's beam elements.
+    pub strain_limb_body: [f64; 3],
+    /// Strain: each S joint's springs.
+    pub strain_s_joint: [f64; 3],
+    /// Strain: each R joint's springs.
+    pub strain_r_joint: [f64; 3],
+}
+
+/// One mode fully described.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeSummary {
+    /// Natural frequency, Hz.
+    pub frequency_hz: f64,
+    /// Modal mass eta_j = phi_j^T M phi_j (Eq. 14), kg, with phi_j scaled so that the largest
+    /// translation of any limb node or of the platform centre A is 1 m.
+    pub modal_mass_kg: f64,
+    /// Where the energy is.
+    pub energy: EnergyShares,
+}
+
+/// The modal mass of shape `phi` (any scaling) under the unit-largest-translation
+/// normalisation of [`ModeSummary::modal_mass_kg`].
+pub fn modal_mass_unit_translation(assembly: &Assembly, phi: &DVector<f64>) -> f64 {
+    let dofs = &assembly.dofs;
+    let translation_at = |first: usize| {
+        (phi[first].powi(2) + phi[first + 1].powi(2) + phi[first + 2].powi(2)).sqrt()
+    };
+    let mut largest = translation_at(dofs.platform());
+    for limb in 0..3 {
+        for node in 0..=dofs.elements_per_limb {
+            largest = largest.max(translation_at(dofs.node(limb, node)));
+        }
+    }
+    phi.dot(&(&assembly.mass * phi)) / (largest * largest)
+}
+
+/// Energy shares of shape `phi` over the assembly's components.
+pub fn energy_shares(assembly: &Assembly, phi: &DVector<f64>) -> EnergyShares {
+    let mut shares = EnergyShares::default();
+    let (mut kinetic, mut strain) = (0.0, 0.0);
+    for c in &assembly.contributions {
+        let q = c.quadratic_form(phi);
+        let slot = match (c.kind, c.component) {
+            (MatrixKind::Mass, Component::Platform) => &mut shares.kinetic_platform,
+            (MatrixKind::Mass, Component::LimbBody(i) | Component::LimbMasses(i)) => {
+                &mut shares.kinetic_limb[i]
+            }
+            (MatrixKind::Stiffness, Component::LimbBody(i)) => &mut shares.strain_limb_body[i],
+            (MatrixKind::Stiffness, Component::SJoint(i)) => &mut shares.strain_s_joint[i],
+            (MatrixKind::Stiffness, Component::RJoint(i)) => &mut shares.strain_r_joint[i],
+            (kind, component) => unreachable!("no {kind:?} contribution from {component:?}"),
+        };
+        *slot += q;
+        match c.kind {
+            MatrixKind::Mass => kinetic += q,
+            MatrixKind::Stiffness => strain += q,
+        }
+    }
+    shares.kinetic_platform /= kinetic;
+    shares.kinetic_limb.iter_mut().for_each(|x| *x /= kinetic);
+    for s in [
+        &mut shares.strain_limb_body,
+        &mut shares.strain_s_joint,
+        &mut shares.strain_r_joint,
+    ] {
+        s.iter_mut().for_each(|x| *x /= strain);
+    }
+    shares
+}
+
+/// Summaries of every mode of `solution`.
+pub fn summarize(assembly: &Assembly, solution: &ModalSolution) -> Vec<ModeSummary> {
+    (0..solution.len())
+        .map(|j| {
+            let phi = solution.shape(j);
+            ModeSummary {
+                frequency_hz: solution.frequencies_hz[j],
+                modal_mass_kg: modal_mass_unit_translation(assembly, &phi),
+                energy: energy_shares(assembly, &phi),
+            }
+        })
+        .collect()
+}
+
+/// How the platform's part of a mode's kinetic energy splits over its six motions: translations
+/// of A along the base axes x, y, z, then rotations about the platform's principal axes u, v, w
+/// (where the platform inertia is diagonal, so the split is exact). Fractions summing to 1, or
+/// all zero when the platform does not move.
+pub fn platform_kinetic_split(assembly: &Assembly, phi: &DVector<f64>) -> [f64; 6] {
+    let mut split = [0.0; 6];
+    let Some(platform) = assembly
+        .contributions
+        .iter()
+        .find(|c| c.component == Component::Platform)
+    else {
+        return split;
+    };
+    let first = assembly.dofs.platform();
+    let rotation = &assembly.geometry.rotation;
+    // Back to the body frame, where the platform mass matrix is diag(m, m, m, Iu, Iv, Iw).
+    let inertia_body = rotation.transpose() * platform.matrix.fixed_view::<3, 3>(3, 3) * rotation;
+    let xi_body = rotation.transpose()
+        * nalgebra::Vector3::new(phi[first + 3], phi[first + 4], phi[first + 5]);
+    for a in 0..3 {
+        split[a] = platform.matrix[(a, a)] * phi[first + a].powi(2);
+        split[3 + a] = inertia_body[(a, a)] * xi_body[a].powi(2);
+    }
+    let total: f64 = split.iter().sum();
+    if total > 0.0 {
+        split.iter_mut().for_each(|x| *x /= total);
+    }
+    split
+}
