@@ -292,7 +292,10 @@ pub fn assemble(params: &A3Params, pose: &Pose) -> Result<Assembly, ModelError> 
     let size = dofs.len();
     let mut mass = DMatrix::zeros(size, size);
     let mut stiffness = DMatrix::zeros(size, size);
-    for c in &contributions {
+    for c in &mut contributions {
+        // Blocks such as T^T k T are symmetric only up to rounding; make each exactly
+        // symmetric so that M and K are symmetric to the last bit.
+        c.matrix = (&c.matrix + c.matrix.transpose()) * 0.5;
         let target = match c.kind {
             MatrixKind::Mass => &mut mass,
             MatrixKind::Stiffness => &mut stiffness,

@@ -1,0 +1,321 @@
+//! The `covalid` command line as a user meets it: the default run, `--json`, the export, and
+//! bad input. Bad input must exit with code 2 and name the field, the value and what is
+//! allowed; nothing the user made may be overwritten.
+
+use std::{
+    path::{Path, PathBuf},
+    process::{Command, Output},
+};
+
+const BIN: &str = env!("CARGO_BIN_EXE_covalid");
+
+/// The workspace root, so that `scenarios/...` paths resolve as in the README.
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn covalid(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("covalid runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The prototype's TOML with one line replaced (the line must exist, so a renamed key fails
+/// this helper instead of silently testing nothing).
+fn prototype_with(old: &str, new: &str) -> String {
+    let text = std::fs::read_to_string(root().join("scenarios/a3-prototype.toml")).unwrap();
+    assert!(text.contains(old), "the prototype has no line {old:?}");
+    text.replacen(old, new, 1)
+}
+
+fn run_with_scenario(text: &str, extra: &[&str]) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.toml");
+    std::fs::write(&path, text).unwrap();
+    let mut args = vec!["modes", path.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    covalid(&args)
+}
+
+#[track_caller]
+fn assert_bad_input(o: &Output, needles: &[&str]) {
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "expected exit 2, stderr: {}",
+        stderr(o)
+    );
+    let err = stderr(o);
+    for n in needles {
+        assert!(err.contains(n), "stderr does not name {n:?}: {err}");
+    }
+}
+
+#[test]
+fn no_arguments_runs_the_default_scenario() {
+    let o = covalid(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("a3-prototype") && out.contains("204 DOFs"),
+        "{out}"
+    );
+    // Six mode rows, numbered 1 to 6.
+    let rows = out
+        .lines()
+        .filter(|l| {
+            l.trim_start()
+                .split(' ')
+                .next()
+                .is_some_and(|w| w.parse::<u32>().is_ok())
+        })
+        .count();
+    assert_eq!(rows, 6, "{out}");
+}
+
+#[test]
+fn json_has_the_documented_fields() {
+    let o = covalid(&["modes", "--json", "--pose", "30,20,775", "--modes", "8"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert_eq!(v["scenario"], "a3-prototype");
+    assert_eq!(v["pose"]["psi_deg"], 30.0);
+    assert_eq!(v["pose"]["theta_deg"], 20.0);
+    assert_eq!(v["pose"]["z_mm"], 775.0);
+    assert_eq!(v["dofs"], 18 * 10 + 24);
+    let f: Vec<f64> = v["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(f.len(), 8);
+    assert!(f.windows(2).all(|w| w[0] <= w[1]), "ascending: {f:?}");
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 8);
+    for (j, m) in modes.iter().enumerate() {
+        assert_eq!(m["frequency_hz"].as_f64().unwrap(), f[j]);
+        assert!(m["modal_mass"].as_f64().unwrap() > 0.0);
+        let k = &m["kinetic_energy_share"];
+        let s = &m["strain_energy_share"];
+        let sum3 = |x: &serde_json::Value| {
+            x.as_array()
+                .unwrap()
+                .iter()
+                .map(|y| y.as_f64().unwrap())
+                .sum::<f64>()
+        };
+        // Shares are fractions of one total: 1 up to rounding of a few dozen additions.
+        let kinetic = k["platform"].as_f64().unwrap() + sum3(&k["limbs"]);
+        let strain = sum3(&s["limb_bodies"]) + sum3(&s["s_joints"]) + sum3(&s["r_joints"]);
+        assert!(
+            (kinetic - 1.0).abs() < 1e-9 && (strain - 1.0).abs() < 1e-9,
+            "{m}"
+        );
+    }
+}
+
+#[test]
+fn elements_flag_changes_the_mesh() {
+    let o = covalid(&["modes", "--json", "--elements", "4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["dofs"], 18 * 4 + 24);
+}
+
+#[test]
+fn the_free_axis_scenario_runs_by_path() {
+    let o = covalid(&["modes", "scenarios/a3-prototype-free-r-axis.toml", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["r_joint_free_about_revolute_axis"], true);
+}
+
+#[test]
+fn export_writes_matrices_that_numpy_can_read_and_never_overwrites() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("export");
+    let out_s = out.to_str().unwrap();
+    let o = covalid(&["modes", "--export", out_s, "--pose", "0,30,775"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["K.npy", "M.npy", "dofs.csv", "modes.json"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let read = |name: &str| {
+        let bytes = std::fs::read(out.join(name)).unwrap();
+        let npy = npyz::NpyFile::new(&bytes[..]).unwrap();
+        assert_eq!(npy.shape(), &[204, 204]);
+        npy.into_vec::<f64>().unwrap()
+    };
+    let k = read("K.npy");
+    let m = read("M.npy");
+    // Symmetric to the last bit: the assembly adds each symmetric block entry-by-entry.
+    for i in 0..204 {
+        for j in 0..204 {
+            assert_eq!(k[i * 204 + j], k[j * 204 + i]);
+            assert_eq!(m[i * 204 + j], m[j * 204 + i]);
+        }
+    }
+    let csv = std::fs::read_to_string(out.join("dofs.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 204, "header plus one row per DOF");
+    assert!(csv.lines().last().unwrap().contains("platform"));
+
+    // A second export into the same folder must not replace anything without --force.
+    std::fs::write(out.join("K.npy"), b"user data").unwrap();
+    let o = covalid(&["modes", "--export", out_s]);
+    assert_bad_input(&o, &["K.npy", "--force"]);
+    assert_eq!(std::fs::read(out.join("K.npy")).unwrap(), b"user data");
+    let o = covalid(&["modes", "--export", out_s, "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(std::fs::read(out.join("K.npy")).unwrap(), b"user data");
+}
+
+#[test]
+fn unknown_key_is_refused() {
+    let o = run_with_scenario(
+        &prototype_with("ms_kg = 14.61", "ms_kg = 14.61\nmx_kg = 3.0"),
+        &[],
+    );
+    assert_bad_input(&o, &["mx_kg"]);
+}
+
+#[test]
+fn non_positive_stiffness_is_refused() {
+    let text = prototype_with("x_n_per_um = 31.4", "x_n_per_um = -31.4");
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["s_joint.short_axis.x_n_per_um", "-31.4", "> 0"],
+    );
+    let text = prototype_with("z_nm_per_urad = 55.0", "z_nm_per_urad = 0.0");
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["r_joint.rotational.z_nm_per_urad", "> 0"],
+    );
+}
+
+#[test]
+fn non_positive_mass_and_length_are_refused() {
+    let text = prototype_with("ms_kg = 14.61", "ms_kg = 0.0");
+    assert_bad_input(&run_with_scenario(&text, &[]), &["masses.ms_kg", "> 0"]);
+    let text = prototype_with("mc_kg = 0.0", "mc_kg = -1.0");
+    assert_bad_input(&run_with_scenario(&text, &[]), &["masses.mc_kg", ">= 0"]);
+    let text = prototype_with("limb_length_mm = 1150.0", "limb_length_mm = -5");
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["geometry.limb_length_mm", "-5"],
+    );
+    let text = prototype_with("ipw0_kg_m2 = 3.74", "ipw0_kg_m2 = nan");
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["platform.ipw0_kg_m2", "NaN"],
+    );
+}
+
+#[test]
+fn inner_section_must_lie_inside_the_outer() {
+    let text = prototype_with("w2_mm = 200.0", "w2_mm = 230.0");
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["section.w2_mm", "230", "w1_mm = 220"],
+    );
+    let text = prototype_with("h2_mm = 100.0", "h2_mm = 120.0");
+    assert_bad_input(&run_with_scenario(&text, &[]), &["section.h2_mm", "120"]);
+}
+
+#[test]
+fn unreachable_poses_are_refused_with_the_limb() {
+    let text = prototype_with("z_mm = 775.0", "z_mm = 1400.0");
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["poses[0]", "limb", "1150"],
+    );
+    assert_bad_input(
+        &covalid(&["modes", "--pose", "0,0,1300"]),
+        &["--pose", "limb 1", "1301.6"],
+    );
+    assert_bad_input(
+        &covalid(&["modes", "--pose", "0,95,775"]),
+        &["--pose.theta_deg", "95"],
+    );
+}
+
+#[test]
+fn malformed_flags_are_refused() {
+    assert_bad_input(&covalid(&["modes", "--pose", "0,0"]), &["--pose"]);
+    assert_bad_input(
+        &covalid(&["modes", "--pose", "a,0,775"]),
+        &["PSI_DEG", "'a'"],
+    );
+    assert_bad_input(&covalid(&["modes", "--modes", "0"]), &["--modes"]);
+    assert_bad_input(&covalid(&["modes", "--modes", "500"]), &["--modes", "204"]);
+    assert_bad_input(&covalid(&["modes", "--elements", "1"]), &["--elements"]);
+    assert_bad_input(
+        &covalid(&["modes", "no-such-scenario"]),
+        &["no-such-scenario", "a3-prototype"],
+    );
+}
+
+#[test]
+fn bad_model_options_are_refused() {
+    let text = prototype_with("elements_per_limb = 10", "elements_per_limb = 1");
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["model.elements_per_limb", "2 to 200"],
+    );
+    let text = prototype_with(
+        "beam_theory = \"euler-bernoulli\"",
+        "beam_theory = \"bernoulli\"",
+    );
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["beam_theory", "timoshenko"],
+    );
+    let text = prototype_with(
+        "beam_theory = \"euler-bernoulli\"",
+        "beam_theory = \"timoshenko\"\nshear_coefficient_x = 1.5",
+    );
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["model.shear_coefficient_x", "1.5", "(0, 1]"],
+    );
+    let text = prototype_with("poisson_ratio = 0.3", "poisson_ratio = 0.5");
+    assert_bad_input(&run_with_scenario(&text, &[]), &["material.poisson_ratio"]);
+}
+
+#[test]
+fn timoshenko_option_runs_and_lowers_frequencies() {
+    let eb = covalid(&["modes", "--json"]);
+    let text = prototype_with(
+        "beam_theory = \"euler-bernoulli\"",
+        "beam_theory = \"timoshenko\"",
+    );
+    let tim = run_with_scenario(&text, &["--json"]);
+    assert!(tim.status.success(), "{}", stderr(&tim));
+    let f = |o: &Output| -> Vec<f64> {
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["frequencies_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    // Shear flexibility and rotary inertia both lower every frequency (Rayleigh quotient:
+    // more compliance, more inertia).
+    for (a, b) in f(&eb).iter().zip(f(&tim)) {
+        assert!(b < *a, "Timoshenko {b} not below Euler-Bernoulli {a}");
+    }
+}
