@@ -1,8 +1,11 @@
 //! The generalized symmetric-definite eigenproblem K phi = omega^2 M phi (paper §4, Eq. 14;
 //! spec §6), solved with faer.
 //!
-//! M = L L^T (Cholesky), C = L^-1 K L^-T, C = U Lambda U^T (symmetric eigensolver), and
-//! phi = L^-T U. The shapes come out M-orthonormal and the frequencies ascending.
+//! K = L L^T (Cholesky), B = L^-1 M L^-T, B = V diag(mu) V^T (symmetric eigensolver), with
+//! mu = 1 / omega^2 and phi = L^-T V / sqrt(mu). Reducing through K rather than M makes the
+//! lowest modes the *largest* eigenvalues of B, so they carry a relative error of machine
+//! precision instead of eps * omega_max^2 / omega_1^2 (1e-6 at n = 40 the other way round).
+//! The shapes come out M-orthonormal and the frequencies ascending.
 
 use faer::{Mat, MatRef, Side};
 use nalgebra::{DMatrix, DVector};
@@ -56,10 +59,43 @@ fn to_faer(a: &DMatrix<f64>) -> Mat<f64> {
     MatRef::from_column_major_slice(a.as_slice(), a.nrows(), a.ncols()).to_owned()
 }
 
+/// Full eigendecomposition of a symmetric matrix (lower triangle read), eigenvalues ascending.
+///
+/// faer's `self_adjoint_eigen` switches from the tridiagonal QR algorithm to divide and conquer
+/// above 128 rows, and in faer 0.24 that path loses accuracy on this model's graded spectrum
+/// (omega^2 from 1e5 to 1e14): at n = 20 it returned a first eigenvalue of -1.2e8 where QR and
+/// nalgebra give 1.577e5. Forcing QR (recursion threshold past any size) keeps the residual at
+/// rounding level; QR is O(n^3) with a larger constant, a cost issue 5's fast path avoids.
+fn symmetric_eigen_qr(c: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), ModelError> {
+    use faer::{
+        Par, Spec,
+        dyn_stack::{MemBuffer, MemStack},
+        linalg::evd::{self, ComputeEigenvectors, SelfAdjointEvdParams},
+    };
+    let n = c.nrows();
+    let mut params = Spec::<SelfAdjointEvdParams, f64>::default();
+    params.recursion_threshold = usize::MAX;
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let mut u = Mat::<f64>::zeros(n, n);
+    let scratch =
+        evd::self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, Par::Seq, params);
+    evd::self_adjoint_evd(
+        c,
+        s.as_mut(),
+        Some(u.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut MemBuffer::new(scratch)),
+        params,
+    )
+    .map_err(|_| ModelError::EigenNoConvergence)?;
+    let values = (0..n).map(|i| s[i]).collect();
+    Ok((values, u))
+}
+
 /// Solve for the `params.modes` lowest modes of `K phi = omega^2 M phi`.
 ///
-/// Errors: [`ModelError::NotPositiveDefinite`] when M has no Cholesky factor or K has a
-/// non-positive eigenvalue among those asked for.
+/// Errors: [`ModelError::NotPositiveDefinite`] when K has no Cholesky factor (naming the
+/// pivot) or M is not positive definite.
 pub fn solve(
     stiffness: &DMatrix<f64>,
     mass: &DMatrix<f64>,
@@ -67,49 +103,48 @@ pub fn solve(
 ) -> Result<ModalSolution, ModelError> {
     let n = mass.nrows();
     let count = params.modes.min(n);
-    let m = to_faer(mass);
-    let llt = m
-        .llt(Side::Lower)
-        .map_err(|e| ModelError::NotPositiveDefinite {
-            matrix: "mass",
-            dof: match e {
-                faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => index,
-            },
-        })?;
+    let pivot_error = |matrix| {
+        move |e| {
+            let faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } = e;
+            ModelError::NotPositiveDefinite { matrix, dof: index }
+        }
+    };
+    // K = L L^T: fails exactly when K is not positive definite.
+    let k = to_faer(stiffness);
+    let llt = k.llt(Side::Lower).map_err(pivot_error("stiffness"))?;
     let l = llt.L();
-    // C = L^-1 K L^-T, by two triangular solves and a transpose (K is symmetric).
-    let mut c = to_faer(stiffness);
-    l.solve_lower_triangular_in_place(c.as_mut());
-    let mut c = c.transpose().to_owned();
-    l.solve_lower_triangular_in_place(c.as_mut());
+    // B = L^-1 M L^-T, by two triangular solves and a transpose (M is symmetric).
+    let mut b = to_faer(mass);
+    l.solve_lower_triangular_in_place(b.as_mut());
+    let mut b = b.transpose().to_owned();
+    l.solve_lower_triangular_in_place(b.as_mut());
     // Symmetrise away the rounding of the solves before the symmetric eigensolver.
-    let c = Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
-    let eig = c
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| ModelError::EigenNoConvergence)?;
-    let lambda = eig.S().column_vector();
-    let mut u = eig.U().subcols(0, count).to_owned();
-    // phi = L^-T U.
+    let b = Mat::from_fn(n, n, |i, j| 0.5 * (b[(i, j)] + b[(j, i)]));
+    // B v = mu v with mu = 1 / omega^2, ascending: the lowest modes are the last columns.
+    let (mu, vectors) = symmetric_eigen_qr(b.as_ref())?;
+    if mu[0] <= 0.0 {
+        // B is congruent to M: a non-positive eigenvalue means M is not positive definite.
+        return Err(ModelError::NotPositiveDefinite {
+            matrix: "mass",
+            dof: 0,
+        });
+    }
+    let mut u = Mat::from_fn(n, count, |i, j| vectors[(i, n - 1 - j)]);
+    // phi = L^-T v has phi^T M phi = v^T B v = mu: scale by 1/sqrt(mu) for M-orthonormality.
     l.transpose().solve_upper_triangular_in_place(u.as_mut());
 
     let mut eigenvalues = Vec::with_capacity(count);
     let mut shapes = DMatrix::zeros(n, count);
     for j in 0..count {
-        let value = lambda[j];
-        if value <= 0.0 {
-            return Err(ModelError::NotPositiveDefinite {
-                matrix: "stiffness",
-                dof: j,
-            });
-        }
-        eigenvalues.push(value);
+        let mu_j = mu[n - 1 - j];
+        eigenvalues.push(1.0 / mu_j);
         let col = u.col(j);
         let pivot = (0..n)
             .max_by(|&a, &b| col[a].abs().total_cmp(&col[b].abs()))
             .unwrap_or(0);
-        let sign = if col[pivot] < 0.0 { -1.0 } else { 1.0 };
+        let scale = col[pivot].signum() / mu_j.sqrt();
         for i in 0..n {
-            shapes[(i, j)] = sign * col[i];
+            shapes[(i, j)] = scale * col[i];
         }
     }
     let frequencies_hz = eigenvalues
@@ -243,4 +278,54 @@ pub fn platform_kinetic_split(assembly: &Assembly, phi: &DVector<f64>) -> [f64; 
         split.iter_mut().for_each(|x| *x /= total);
     }
     split
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{A3Params, Pose, assemble};
+
+    /// Regression (found in issue 2 at n = 20): faer 0.24's divide-and-conquer eigensolver gave
+    /// a first eigenvalue of -1.2e8 instead of 1.577e5. The lowest modes must match nalgebra's
+    /// independent QR eigensolver on the same (M-reduced) problem, and their residuals must be
+    /// at rounding level, at every mesh size a scenario can ask for in practice.
+    #[test]
+    fn lowest_modes_match_an_independent_eigensolver_at_fine_meshes() {
+        for n in [10, 20, 40] {
+            let mut params = A3Params::prototype();
+            params.mesh.elements_per_limb = n;
+            let a = assemble(&params, &Pose::from_deg_mm(30.0, 40.0, 775.0)).unwrap();
+            let sol = solve(&a.stiffness, &a.mass, &ModalParams { modes: 6 }).unwrap();
+            let l = a.mass.clone().cholesky().unwrap().l();
+            let li = l.try_inverse().unwrap();
+            let c = &li * &a.stiffness * li.transpose();
+            let mut reference: Vec<f64> = nalgebra::SymmetricEigen::new((&c + c.transpose()) * 0.5)
+                .eigenvalues
+                .iter()
+                .copied()
+                .collect();
+            reference.sort_by(f64::total_cmp);
+            let lambda_max = reference[reference.len() - 1];
+            for j in 0..6 {
+                // nalgebra's error on the M-reduced form is about eps * lambda_max (up to
+                // 1e-6 relative at n = 40); allow 100 times that, plus 1e-10 relative.
+                let tol = 100.0 * f64::EPSILON * lambda_max + 1e-10 * reference[j];
+                assert!(
+                    (sol.eigenvalues[j] - reference[j]).abs() <= tol,
+                    "n = {n}, mode {}: {} vs {}",
+                    j + 1,
+                    sol.eigenvalues[j],
+                    reference[j]
+                );
+                let phi = sol.shape(j);
+                let r = &a.stiffness * &phi - sol.eigenvalues[j] * (&a.mass * &phi);
+                let scale = a.stiffness.norm() * phi.norm();
+                // Backward-stable solve: residual of order (size * eps) relative to ||K|| ||phi||.
+                assert!(
+                    r.norm() <= 1e3 * a.dofs.len() as f64 * f64::EPSILON * scale,
+                    "n = {n}"
+                );
+            }
+        }
+    }
 }
