@@ -124,10 +124,10 @@ pub fn export_model(
         return Err(ExportError::NotADirectory(dir.to_path_buf()));
     }
     let paths: Vec<PathBuf> = FILES.iter().map(|f| dir.join(f)).collect();
-    if !force {
-        if let Some(p) = paths.iter().find(|p| p.exists()) {
-            return Err(ExportError::WouldOverwrite(p.clone()));
-        }
+    if let Some(p) = paths.iter().find(|p| p.exists())
+        && !force
+    {
+        return Err(ExportError::WouldOverwrite(p.clone()));
     }
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     write_npy(&paths[0], &assembly.stiffness)?;

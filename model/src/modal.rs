@@ -306,16 +306,15 @@ mod tests {
                 .collect();
             reference.sort_by(f64::total_cmp);
             let lambda_max = reference[reference.len() - 1];
-            for j in 0..6 {
+            for (j, &expected) in reference.iter().enumerate().take(6) {
                 // nalgebra's error on the M-reduced form is about eps * lambda_max (up to
                 // 1e-6 relative at n = 40); allow 100 times that, plus 1e-10 relative.
-                let tol = 100.0 * f64::EPSILON * lambda_max + 1e-10 * reference[j];
+                let tol = 100.0 * f64::EPSILON * lambda_max + 1e-10 * expected;
                 assert!(
-                    (sol.eigenvalues[j] - reference[j]).abs() <= tol,
-                    "n = {n}, mode {}: {} vs {}",
+                    (sol.eigenvalues[j] - expected).abs() <= tol,
+                    "n = {n}, mode {}: {} vs {expected}",
                     j + 1,
                     sol.eigenvalues[j],
-                    reference[j]
                 );
                 let phi = sol.shape(j);
                 let r = &a.stiffness * &phi - sol.eigenvalues[j] * (&a.mass * &phi);

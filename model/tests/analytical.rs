@@ -15,8 +15,12 @@
 //! rounding, it is discretisation error with a known sign (Rayleigh-Ritz: from above) and a
 //! known order (O(h^4) in frequency for the cubic Hermite bending element, O(h^2) for the
 //! linear bar and torsion elements). So each continuum comparison asserts (a) the sign, (b)
-//! a bound set from the error measured at N = 20 with a stated margin, and (c) the order, by
-//! halving h. Rounding is far below all of these (eps * cond ~ 1e-12 relative here).
+//! the size, as a ratio to the known leading error term of the element (with a stated band
+//! around the measured ratio), and (c) the order, by halving h. Eigensolver rounding is far
+//! below all of these (measured 1e-15 to 2e-11 relative in the discrete bar comparisons).
+
+// Mode loops index several parallel per-mode arrays at once; an index reads clearer.
+#![allow(clippy::needless_range_loop)]
 
 use std::f64::consts::PI;
 
@@ -163,18 +167,20 @@ fn classify(phi: &DVector<f64>, lambda: &Matrix3<f64>, m_local: &DMatrix<f64>) -
 }
 
 /// Frequencies (rad/s) per family, ascending, of the beam with `fixed` DOFs removed, solved
-/// by `modal::solve`. Asserts that every mode is pure (one family holds all but 1e-8 of its
-/// kinetic energy: the families are exactly decoupled, so only rounding may leak).
+/// by `modal::solve` for all its modes, and the largest eigenvalue (the scale of the
+/// eigensolver's rounding, eps * lambda_max in absolute terms). Asserts that every mode is
+/// pure (one family holds all but 1e-8 of its kinetic energy: the families are exactly
+/// decoupled, so only rounding may leak; measured leak < 1e-15).
 fn family_frequencies(
     k: &DMatrix<f64>,
     m: &DMatrix<f64>,
     m_local: &DMatrix<f64>,
     fixed: &[usize],
     lambda: &Matrix3<f64>,
-) -> Vec<(Family, f64)> {
+) -> (Vec<(Family, f64)>, f64) {
     let (kr, mr) = (reduce(k, fixed), reduce(m, fixed));
     let sol = modal::solve(&kr, &mr, &ModalParams { modes: kr.nrows() }).unwrap();
-    (0..sol.len())
+    let families = (0..sol.len())
         .map(|j| {
             let phi = expand(&sol.shape(j), fixed, k.nrows());
             let (fam, share) = classify(&phi, lambda, m_local);
@@ -184,7 +190,8 @@ fn family_frequencies(
             );
             (fam, sol.eigenvalues[j].sqrt())
         })
-        .collect()
+        .collect();
+    (families, *sol.eigenvalues.last().unwrap())
 }
 
 fn of_family(all: &[(Family, f64)], fam: Family) -> Vec<f64> {
@@ -236,6 +243,14 @@ fn rel(a: f64, b: f64) -> f64 {
 // 1. Euler-Bernoulli cantilever
 // -------------------------------------------------------------------------------------------
 
+/// Leading term of the relative frequency error of the consistent-mass cubic Hermite
+/// element for a bending wave of wave number beta on elements of length h: (beta h)^4 / 1440
+/// (the element's dispersion relation gives omega_h^2 / omega^2 = 1 + (beta h)^4 / 720 +
+/// O(h^6)). The measurements below reproduce the coefficient: ratio 0.998 at beta h = 0.094.
+fn hermite_leading_error(beta_h: f64) -> f64 {
+    beta_h.powi(4) / 1440.0
+}
+
 /// Cantilever (node 0 clamped, 6 DOFs removed) of 20 elements in a tilted frame, solved with
 /// `modal::solve`.
 ///
@@ -245,13 +260,13 @@ fn rel(a: f64, b: f64) -> f64 {
 /// printed digits). Reference: Euler-Bernoulli continuum.
 ///
 /// Tolerance: consistent mass + cubic Hermite is a Rayleigh-Ritz method, so the error is
-/// positive; it is O(h^4). Measured at N = 20 (L = 1.2 m): +9.2e-10, +1.0e-7, +1.5e-6
-/// relative in frequency for modes 1..3 (the same in both planes, the error depends only on
-/// beta h). Bounds: 0 < err < 2e-9, 2e-7, 3e-6 (about 2x the measurement: the margin is for
-/// the bound, not for rounding, which is ~1e-12). The O(h^4) order is asserted by halving:
-/// err(N = 10) / err(N = 20) within [13, 19] (16 for a clean h^4; N = 10 is already in the
-/// asymptotic range for modes 1 to 3, measured 15.7 to 16.2). Mode 1's error at N = 20 is
-/// too close to rounding for a clean ratio, so the order is checked on modes 2 and 3.
+/// positive, and its leading term is (beta h)^4 / 1440. Measured at N = 20 (L = 1.2 m):
+/// +5.36e-8, +2.10e-6, +1.64e-5 for modes 1..3 (identical in both planes: the error depends
+/// on beta h only), i.e. 0.998, 0.996, 0.991 times the leading term (the next term is
+/// negative). Asserted: err / leading term in [0.95, 1.02] -- this pins the mass matrix, a
+/// lumped or mis-weighted mass would change the coefficient by O(1). Order: err(N = 10) /
+/// err(N = 20) in [14.5, 16.5] (16 for h^4; measured 15.96, 15.78, 15.55). Rounding is far
+/// below the 5e-8 error of mode 1 (see the header).
 #[test]
 fn cantilever_bending_matches_euler_bernoulli() {
     let s = slender_section();
@@ -259,9 +274,10 @@ fn cantilever_bending_matches_euler_bernoulli() {
     let lambda = tilted_frame();
     let fixed: Vec<usize> = (0..6).collect();
     let mut errors = [[[0.0; 3]; 2]; 2]; // [mesh][plane][mode]
+    let mut leading = [[0.0; 3]; 2]; // [mesh][mode]
     for (mesh, n) in [20usize, 10].into_iter().enumerate() {
         let (k, m, m_local) = straight_beam(&s, n, length, &lambda);
-        let all = family_frequencies(&k, &m, &m_local, &fixed, &lambda);
+        let (all, _) = family_frequencies(&k, &m, &m_local, &fixed, &lambda);
         for (plane, (fam, i)) in [(Family::Bending2, s.i2_m4), (Family::Bending3, s.i3_m4)]
             .into_iter()
             .enumerate()
@@ -270,8 +286,8 @@ fn cantilever_bending_matches_euler_bernoulli() {
             let scale = (E * i / (RHO * s.area_m2 * length.powi(4))).sqrt();
             for mode in 0..3 {
                 let bl = characteristic_root(mode + 1, -1.0);
-                let exact = bl * bl * scale;
-                errors[mesh][plane][mode] = rel(fe[mode], exact);
+                errors[mesh][plane][mode] = rel(fe[mode], bl * bl * scale);
+                leading[mesh][mode] = hermite_leading_error(bl / n as f64);
             }
         }
     }
@@ -282,21 +298,23 @@ fn cantilever_bending_matches_euler_bernoulli() {
             "root {k}"
         );
     }
-    println!("cantilever bending relative error [N=20, N=10][plane][mode]: {errors:?}");
-    let bounds = [2e-9, 2e-7, 3e-6];
     for plane in 0..2 {
         for mode in 0..3 {
-            let e20 = errors[0][plane][mode];
-            assert!(
-                e20 > 0.0,
-                "plane {plane} mode {mode}: FE below the exact value ({e20})"
+            let (e20, e10) = (errors[0][plane][mode], errors[1][plane][mode]);
+            let coefficient = e20 / leading[0][mode];
+            let ratio = e10 / e20;
+            println!(
+                "cantilever plane {} mode {}: error N=20 {e20:.3e} ({coefficient:.4} x leading \
+                 term), N=10 {e10:.3e}, ratio {ratio:.2}",
+                plane + 2,
+                mode + 1
             );
-            assert!(e20 < bounds[mode], "plane {plane} mode {mode}: error {e20}");
-        }
-        for mode in 1..3 {
-            let ratio = errors[1][plane][mode] / errors[0][plane][mode];
             assert!(
-                (13.0..19.0).contains(&ratio),
+                (0.95..1.02).contains(&coefficient),
+                "plane {plane} mode {mode}: {e20}"
+            );
+            assert!(
+                (14.5..16.5).contains(&ratio),
                 "plane {plane} mode {mode}: ratio {ratio}"
             );
         }
@@ -309,12 +327,13 @@ fn cantilever_bending_matches_euler_bernoulli() {
 /// Reference 2, exact discrete: the linear-element dispersion relation at the same wave
 /// numbers, which the FE eigenvalues must equal to rounding.
 ///
-/// Tolerances: continuum error is positive and O(h^2): leading term (kh)^2 / 24; measured
-/// at N = 20: 2.6e-4, 2.3e-3, 6.4e-3 for k = 1..3, asserted 0 < err < 1.2 (kh)^2 / 24 (the
-/// next term of the series is negative, so the leading term bounds it; 1.2 is margin).
-/// Discrete comparison: 1e-11 relative, rounding of a 120-DOF eigenproblem whose condition
-/// (largest / smallest eigenvalue ~ 1e6 for these families) times eps is ~1e-10 in
-/// eigenvalue at worst, measured 1e-14.
+/// Tolerances: continuum error is positive and O(h^2): from the dispersion relation,
+/// err = (kh)^2 / 24 (1 + (kh)^2 / 80 + ...); measured at N = 20: 2.57e-4, 2.31e-3, 6.44e-3
+/// for k = 1..3, 1.000 to 1.002 times the leading term; asserted err / leading in
+/// [1, 1.02] (the discrete check below is the sharp one). Discrete comparison: the
+/// eigensolver's absolute error is O(n eps lambda_max), so |lambda - lambda_discrete| <=
+/// n eps lambda_max (measured: 7e-15 to 2e-11 relative, against allowed 1e-9 to 1e-7; the
+/// torsion modes are the smallest eigenvalues relative to lambda_max).
 #[test]
 fn cantilever_axial_and_torsion_match_bar_theory() {
     let s = slender_section();
@@ -323,7 +342,8 @@ fn cantilever_axial_and_torsion_match_bar_theory() {
     let lambda = tilted_frame();
     let fixed: Vec<usize> = (0..6).collect();
     let (k, m, m_local) = straight_beam(&s, n, length, &lambda);
-    let all = family_frequencies(&k, &m, &m_local, &fixed, &lambda);
+    let (all, lambda_max) = family_frequencies(&k, &m, &m_local, &fixed, &lambda);
+    let rounding = (6 * n) as f64 * f64::EPSILON * lambda_max;
     for (fam, c2) in [
         (Family::Axial, E / RHO),
         (
@@ -334,20 +354,22 @@ fn cantilever_axial_and_torsion_match_bar_theory() {
         let fe = of_family(&all, fam);
         for mode in 1..=3 {
             let wave = (2 * mode - 1) as f64 * PI / (2.0 * length);
-            let exact = wave * c2.sqrt();
+            let err = rel(fe[mode - 1], wave * c2.sqrt());
+            let leading = (wave * h).powi(2) / 24.0;
             let discrete = linear_element_omega(wave, h, c2);
-            let err = rel(fe[mode - 1], exact);
-            let bound = 1.2 * (wave * h).powi(2) / 24.0;
+            let gap = (fe[mode - 1].powi(2) - discrete.powi(2)).abs();
             println!(
-                "{fam:?} mode {mode}: continuum error {err:.3e} (bound {bound:.3e}), \
-                      discrete error {:.1e}",
-                rel(fe[mode - 1], discrete)
+                "cantilever {fam:?} mode {mode}: continuum error {err:.3e} ({:.3} x leading \
+                 term), discrete error {:.1e} (allowed {:.1e})",
+                err / leading,
+                gap / discrete.powi(2),
+                rounding / discrete.powi(2)
             );
-            assert!(err > 0.0 && err < bound, "{fam:?} mode {mode}: {err}");
             assert!(
-                rel(fe[mode - 1], discrete).abs() < 1e-11,
-                "{fam:?} mode {mode}"
+                (1.0..1.02).contains(&(err / leading)),
+                "{fam:?} mode {mode}: {err}"
             );
+            assert!(gap <= rounding, "{fam:?} mode {mode}: discrete gap {gap:e}");
         }
     }
 }
@@ -364,15 +386,16 @@ fn cantilever_axial_and_torsion_match_bar_theory() {
 /// u = omega x r, theta = omega) to rounding; (b) exactly six eigenvalues of C vanish (to
 /// rounding) and the seventh does not; (c) the first two elastic bending frequencies in each
 /// plane match beta L = 4.7300, 7.8532 (roots of cos cosh = +1, computed to machine
-/// precision), plus the free-free torsion and axial frequencies pi/L sqrt(.) (bar theory).
+/// precision), and the first free-free torsion and axial frequencies pi/L sqrt(.).
 ///
-/// Tolerances: (a) ||K r|| <= 1e-12 ||K|| ||r||: the rigid motion is cancelled in every
-/// element row; rounding is a few eps times the row norm, 1e-12 leaves ~1e3 of margin.
-/// (b) |lambda_rigid| <= 1e3 n eps ||C||: the symmetric eigensolver's backward error is
-/// O(n eps ||C||); the first elastic eigenvalue is ~1e-9 ||C|| here, 1e3 times above that
-/// rounding bound (measured rigid eigenvalues ~1e-16 ||C||). (c) as for the cantilever:
-/// error positive, bounds ~2x the errors measured at N = 20 (bending 2.0e-7 and 1.5e-6; bar
-/// families within the (kh)^2/24 leading term as above).
+/// Tolerances: (a) ||K r|| <= 1e-12 ||K|| ||r||: the rigid motion cancels within every
+/// element row, rounding leaves a few eps of the row norm (measured <= 1.1e-17). (b)
+/// |lambda_rigid| <= 10 n eps ||C||_F, the backward error of a symmetric eigensolver with a
+/// factor 10 (measured <= 1.6e-17 ||C||_F, 6e-5 of the bound), and the seventh eigenvalue is
+/// more than 1e3 times that bound (it is 1.5e-7 ||C||_F, 5e5 times the bound). (c) bending as for the cantilever
+/// (err / ((beta h)^4 / 1440) in [0.95, 1.02]; measured 0.992, 0.985); axial and torsion
+/// error in [1, 1.02] x (kh)^2 / 24 (measured 1.0002) and equal to the discrete dispersion
+/// value to n eps lambda_max.
 #[test]
 fn free_free_beam_has_six_rigid_modes_and_euler_bernoulli_bending() {
     let s = slender_section();
@@ -417,25 +440,21 @@ fn free_free_beam_has_six_rigid_modes_and_euler_bernoulli_bending() {
     let eig = SymmetricEigen::new(c);
     let mut order: Vec<usize> = (0..size).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let rigid_bound = 1e3 * size as f64 * f64::EPSILON * cnorm;
-    for &j in &order[..6] {
-        assert!(
-            eig.eigenvalues[j].abs() < rigid_bound,
-            "rigid eigenvalue {}",
-            eig.eigenvalues[j]
-        );
+    let rigid_bound = 10.0 * size as f64 * f64::EPSILON * cnorm;
+    let rigid: Vec<f64> = order[..6].iter().map(|&j| eig.eigenvalues[j]).collect();
+    println!(
+        "free-free: rigid eigenvalues / ||C||_F {:?}; seventh / ||C||_F {:.2e}",
+        rigid.iter().map(|v| v / cnorm).collect::<Vec<_>>(),
+        eig.eigenvalues[order[6]] / cnorm
+    );
+    for v in &rigid {
+        assert!(v.abs() < rigid_bound, "rigid eigenvalue {v}");
     }
     assert!(
         eig.eigenvalues[order[6]] > 1e3 * rigid_bound,
-        "seventh eigenvalue vanishes too"
+        "the seventh eigenvalue vanishes"
     );
-    println!(
-        "rigid eigenvalues / ||C||: {:?}",
-        order[..6]
-            .iter()
-            .map(|&j| eig.eigenvalues[j] / cnorm)
-            .collect::<Vec<_>>()
-    );
+    let lambda_max = eig.eigenvalues[order[size - 1]];
 
     // (c) Elastic modes, classified by family.
     let elastic: Vec<(Family, f64)> = order[6..]
@@ -454,20 +473,25 @@ fn free_free_beam_has_six_rigid_modes_and_euler_bernoulli_bending() {
             "root {k}"
         );
     }
-    let bounds = [4e-7, 3e-6];
     for (fam, i) in [(Family::Bending2, s.i2_m4), (Family::Bending3, s.i3_m4)] {
         let fe = of_family(&elastic, fam);
         let scale = (E * i / (RHO * s.area_m2 * length.powi(4))).sqrt();
         for mode in 0..2 {
             let bl = characteristic_root(mode + 1, 1.0);
             let err = rel(fe[mode], bl * bl * scale);
-            println!("free-free {fam:?} mode {}: error {err:.3e}", mode + 1);
+            let coefficient = err / hermite_leading_error(bl / n as f64);
+            println!(
+                "free-free {fam:?} mode {}: error {err:.3e} ({coefficient:.4} x leading \
+                      term)",
+                mode + 1
+            );
             assert!(
-                err > 0.0 && err < bounds[mode],
+                (0.95..1.02).contains(&coefficient),
                 "{fam:?} mode {mode}: {err}"
             );
         }
     }
+    let rounding = size as f64 * f64::EPSILON * lambda_max;
     for (fam, c2) in [
         (Family::Axial, E / RHO),
         (
@@ -478,12 +502,12 @@ fn free_free_beam_has_six_rigid_modes_and_euler_bernoulli_bending() {
         let fe = of_family(&elastic, fam)[0];
         let wave = PI / length;
         let err = rel(fe, wave * c2.sqrt());
+        println!("free-free {fam:?} mode 1: error {err:.3e}");
+        let leading = (wave * h).powi(2) / 24.0;
+        assert!((1.0..1.02).contains(&(err / leading)), "{fam:?}: {err}");
+        let discrete = linear_element_omega(wave, h, c2);
         assert!(
-            err > 0.0 && err < 1.2 * (wave * h).powi(2) / 24.0,
-            "{fam:?}: {err}"
-        );
-        assert!(
-            rel(fe, linear_element_omega(wave, h, c2)).abs() < 1e-10,
+            (fe * fe - discrete * discrete).abs() <= rounding,
             "{fam:?} discrete"
         );
     }
@@ -505,8 +529,8 @@ fn thick_section(shear: Option<(f64, f64)>) -> BeamSection {
         area_m2: d2 * d3,
         i2_m4: d3 * d2.powi(3) / 12.0,
         i3_m4: d2 * d3.powi(3) / 12.0,
-        // Saint-Venant J of a 0.25 x 0.15 rectangle (Roark, a/b = 1.67): 0.2045 a b^3 ... any
-        // positive value works here; torsion is only kept from coinciding with bending.
+        // Saint-Venant J = beta a b^3 of a rectangle, beta ~ 0.209 for a/b = 1.67; only needs
+        // to keep the torsion frequencies clear of the bending ones.
         torsion_constant_m4: 0.209 * d2 * d3.powi(3),
         polar_m4: d2 * d3 * (d2 * d2 + d3 * d3) / 12.0,
         shear_coefficients: shear,
@@ -540,7 +564,7 @@ fn simply_supported(s: &BeamSection, n: usize, length: f64) -> (Vec<f64>, Vec<f6
     let (k, m, m_local) = straight_beam(s, n, length, &lambda);
     let last = 6 * n;
     let fixed = [0, 1, 2, 3, last, last + 1, last + 2];
-    let all = family_frequencies(&k, &m, &m_local, &fixed, &lambda);
+    let (all, _) = family_frequencies(&k, &m, &m_local, &fixed, &lambda);
     (
         of_family(&all, Family::Bending2),
         of_family(&all, Family::Bending3),
@@ -548,103 +572,122 @@ fn simply_supported(s: &BeamSection, n: usize, length: f64) -> (Vec<f64>, Vec<f6
 }
 
 /// With `shear_coefficients: Some((5/6, 5/6))` (Timoshenko's rectangle value), a simply
-/// supported thick beam of 20 elements matches the exact Timoshenko frequencies for modes
-/// n = 1, 2, 3 in both planes (Timoshenko's equation is exact for simple supports: sin(k x)
-/// satisfies it mode by mode). The same beam with `None` (Euler-Bernoulli) matches
-/// (n pi / L)^2 sqrt(EI / rho A), and the Timoshenko frequencies lie below the
-/// Euler-Bernoulli ones by the amount the closed forms predict.
+/// supported thick beam converges to the exact Timoshenko frequencies for modes n = 1, 2, 3 in
+/// both planes (Timoshenko's equation is exact for simple supports: sin(k x) satisfies it
+/// mode by mode); the same beam with `None` matches Euler-Bernoulli (n pi / L)^2
+/// sqrt(EI / rho A); and the Timoshenko frequencies lie below the Euler-Bernoulli ones by the
+/// ratio the closed forms predict (0.911 for mode 1 of the thick plane, 0.61 for its mode 3).
 ///
-/// Tolerances: both elements are Rayleigh-Ritz with consistent mass, so the FE error is
-/// positive; measured at N = 20: Timoshenko 2e-8, 3e-7, 1.5e-6 (plane 2, the thick one) and
-/// smaller in plane 3; Euler-Bernoulli 1e-8, 2e-7, 9e-7. Bound 4e-6 relative for all (about
-/// 2.5x the worst). The shear effect being asserted is 3 to 5 orders larger (mode 1 of
-/// plane 2: Timoshenko 4.2 % below Euler-Bernoulli), so "below EB" is checked against the
-/// closed-form ratio to 1e-5 (the sum of the two FE errors, with margin).
+/// Tolerances. The Timoshenko element (interdependent interpolation, Przemieniecki /
+/// Friedman-Kosmatka consistent mass) has only 4 DOFs per plane for two independent fields
+/// (w, psi), so for a thick beam, where the shear parameter per element phi = 12 EI /
+/// (kappa G A l^2) is large (78 at N = 20 in plane 2), its frequency error is O(h^2), not
+/// O(h^4): measured err(N=10) / err(N=20) = 4.01 to 4.08, errors at N = 20 1.3e-4 to 4.7e-3,
+/// positive (Rayleigh-Ritz). So the test asserts (a) err > 0 at N = 10 and 20, (b) the ratio
+/// in [3.8, 4.3], and (c) that the limit is the Timoshenko value: the Richardson
+/// extrapolation (4 f_20 - f_10) / 3 is within err_20 / 25 of it (measured err_20 / 57 or
+/// better: a wrong shear or rotary term would move the limit by O(err) or more).
+/// Euler-Bernoulli: error in [0.95, 1.02] x (k h)^4 / 1440, as for the cantilever.
+/// "Below EB": t < b for every mode, and the FE ratio t / b equals the exact ratio within
+/// 1.2 (err_T + err_EB), the sum of the two measured FE errors with margin.
 #[test]
 fn simply_supported_thick_beam_matches_timoshenko() {
     let length = 1.0;
     let kappa = 5.0 / 6.0;
-    let n = 20;
     let tim = thick_section(Some((kappa, kappa)));
     let eb = thick_section(None);
-    let (t2, t3) = simply_supported(&tim, n, length);
-    let (b2, b3) = simply_supported(&eb, n, length);
-    for (plane, i, t, b) in [(2, tim.i2_m4, &t2, &b2), (3, tim.i3_m4, &t3, &b3)] {
+    let (t2_10, t3_10) = simply_supported(&tim, 10, length);
+    let (t2, t3) = simply_supported(&tim, 20, length);
+    let (b2, b3) = simply_supported(&eb, 20, length);
+    for (plane, i, t10, t, b) in [
+        (2, tim.i2_m4, &t2_10, &t2, &b2),
+        (3, tim.i3_m4, &t3_10, &t3, &b3),
+    ] {
         for mode in 1..=3 {
+            let j = mode - 1;
             let k = mode as f64 * PI / length;
             let exact_t = timoshenko_omega(&tim, i, kappa, k);
             let exact_b = k * k * (E * i / (RHO * tim.area_m2)).sqrt();
-            let (et, eb_err) = (rel(t[mode - 1], exact_t), rel(b[mode - 1], exact_b));
+            let (et10, et) = (rel(t10[j], exact_t), rel(t[j], exact_t));
+            let richardson = rel((4.0 * t[j] - t10[j]) / 3.0, exact_t);
+            let eb_err = rel(b[j], exact_b);
+            let eb_coefficient = eb_err / hermite_leading_error(k * length / 20.0);
             println!(
-                "plane {plane} mode {mode}: Timoshenko error {et:.2e}, EB error \
-                      {eb_err:.2e}, exact ratio T/EB {:.5}",
+                "SS plane {plane} mode {mode}: Timoshenko err N=10 {et10:.3e}, N=20 {et:.3e} \
+                 (ratio {:.3}), Richardson {richardson:.2e}; EB err {eb_err:.3e} \
+                 ({eb_coefficient:.4} x leading); exact T/EB {:.4}",
+                et10 / et,
                 exact_t / exact_b
             );
             assert!(
-                et > 0.0 && et < 4e-6,
-                "Timoshenko plane {plane} mode {mode}: {et}"
+                et10 > 0.0 && et > 0.0,
+                "plane {plane} mode {mode}: below the exact value"
             );
             assert!(
-                eb_err > 0.0 && eb_err < 4e-6,
-                "EB plane {plane} mode {mode}: {eb_err}"
+                (3.8..4.3).contains(&(et10 / et)),
+                "plane {plane} mode {mode}: order"
             );
-            // Below Euler-Bernoulli, by the closed-form ratio (which is < 0.99 for every
-            // mode checked here, so this is far from a tie).
+            assert!(
+                richardson.abs() < et / 25.0,
+                "plane {plane} mode {mode}: wrong limit"
+            );
+            assert!(
+                (0.95..1.02).contains(&eb_coefficient),
+                "EB plane {plane} mode {mode}"
+            );
             assert!(exact_t / exact_b < 0.99);
-            assert!(t[mode - 1] < b[mode - 1]);
-            let ratio = t[mode - 1] / b[mode - 1];
-            assert!(rel(ratio, exact_t / exact_b).abs() < 1e-5, "ratio {ratio}");
+            assert!(
+                t[j] < b[j],
+                "plane {plane} mode {mode}: Timoshenko not below EB"
+            );
+            let ratio_err = rel(t[j] / b[j], exact_t / exact_b).abs();
+            assert!(
+                ratio_err < 1.2 * (et + eb_err),
+                "plane {plane} mode {mode}: {ratio_err}"
+            );
         }
     }
 }
 
-/// The shear coefficient enters as kappa G A: with a very large kappa (1e8) the Timoshenko
-/// element loses its shear deformation and keeps only the rotary inertia, so it must match
-/// the Rayleigh beam (Euler-Bernoulli + rotary inertia), omega^2 = EI k^4 / (rho A + rho I k^2),
-/// which is the kappa -> infinity limit of the frequency equation. This separates the two
-/// effects that the test above checks together, and it pins which plane each coefficient
-/// acts in: the coefficient for plane 2 is made huge while plane 3 keeps 5/6.
+/// The shear coefficient enters as kappa G A, one per plane: with kappa_2 = 1e8 the plane-2
+/// bending loses its shear deformation but keeps rotary inertia, so it must match the
+/// Rayleigh beam, omega^2 = EI k^4 / (rho A + rho I k^2) (the kappa -> infinity limit of the
+/// frequency equation), while plane 3 with kappa_3 = 5/6 must still follow Timoshenko. This
+/// separates rotary inertia from shear and pins which coefficient acts in which plane
+/// (swapping them would put the 5/6 into the thick plane: a 4 % change).
 ///
-/// Tolerance: 4e-6 relative as above (the FE error, positive); plane 3 must still match the
-/// full Timoshenko value.
+/// Tolerances: plane 2 converges like Euler-Bernoulli (phi ~ 1e-8 per element): error in
+/// [0.95, 1.02] x (k h)^4 / 1440 (measured 0.998 to 0.992). Plane 3: error positive and
+/// equal to the plane-3 frequency of the (5/6, 5/6) beam to 1e-9 relative (the planes are
+/// decoupled, so plane 3 cannot see kappa_2; the two solves differ only by eigensolver
+/// rounding, measured <= 6e-16, and 1e-9 is the loosest rounding bound used in this file).
 #[test]
 fn timoshenko_shear_coefficients_act_in_their_own_plane() {
     let length = 1.0;
-    let s = thick_section(Some((1e8, 5.0 / 6.0)));
-    let (t2, t3) = simply_supported(&s, 20, length);
+    let n = 20;
+    let mixed = thick_section(Some((1e8, 5.0 / 6.0)));
+    let both = thick_section(Some((5.0 / 6.0, 5.0 / 6.0)));
+    let (m2, m3) = simply_supported(&mixed, n, length);
+    let (_, b3) = simply_supported(&both, n, length);
     for mode in 1..=3 {
+        let j = mode - 1;
         let k = mode as f64 * PI / length;
-        let rayleigh = (E * s.i2_m4 * k.powi(4) / (RHO * s.area_m2 + RHO * s.i2_m4 * k * k)).sqrt();
-        let e2 = rel(t2[mode - 1], rayleigh);
-        let e3 = rel(t3[mode - 1], timoshenko_omega(&s, s.i3_m4, 5.0 / 6.0, k));
-        assert!(
-            e2 > 0.0 && e2 < 4e-6,
-            "plane 2 (kappa -> inf) mode {mode}: {e2}"
+        let i2 = mixed.i2_m4;
+        let rayleigh = (E * i2 * k.powi(4) / (RHO * mixed.area_m2 + RHO * i2 * k * k)).sqrt();
+        let coefficient = rel(m2[j], rayleigh) / hermite_leading_error(k * length / n as f64);
+        let e3 = rel(m3[j], timoshenko_omega(&mixed, mixed.i3_m4, 5.0 / 6.0, k));
+        println!(
+            "kappa (1e8, 5/6) mode {mode}: plane 2 vs Rayleigh {coefficient:.4} x leading; \
+                  plane 3 vs Timoshenko {e3:.3e}"
         );
         assert!(
-            e3 > 0.0 && e3 < 4e-6,
-            "plane 3 (kappa = 5/6) mode {mode}: {e3}"
+            (0.95..1.02).contains(&coefficient),
+            "plane 2 mode {mode}: {coefficient}"
         );
-    }
-}
-
-#[test]
-fn explore_timo() {
-    let length = 1.0;
-    let kappa = 5.0 / 6.0;
-    for shear in [Some((kappa, kappa)), Some((1e8, 1e8)), Some((1e8, kappa)), None] {
-        let s = thick_section(shear);
-        for n in [5usize, 10, 20] {
-            let (t2, t3) = simply_supported(&s, n, length);
-            let mut out = vec![];
-            for mode in 1..=3 {
-                let k = mode as f64 * PI / length;
-                let (k2, k3) = shear.unwrap_or((f64::INFINITY, f64::INFINITY));
-                let ex2 = if shear.is_some() { timoshenko_omega(&s, s.i2_m4, k2, k) } else { k * k * (E * s.i2_m4 / (RHO * s.area_m2)).sqrt() };
-                let ex3 = if shear.is_some() { timoshenko_omega(&s, s.i3_m4, k3, k) } else { k * k * (E * s.i3_m4 / (RHO * s.area_m2)).sqrt() };
-                out.push(format!("{:.3e}/{:.3e}", rel(t2[mode-1], ex2), rel(t3[mode-1], ex3)));
-            }
-            println!("{shear:?} n={n}: {}", out.join("  "));
-        }
+        assert!(e3 > 0.0, "plane 3 mode {mode}");
+        assert!(
+            rel(m3[j], b3[j]).abs() < 1e-9,
+            "plane 3 mode {mode} sees kappa_2"
+        );
     }
 }
