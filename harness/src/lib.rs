@@ -4,6 +4,10 @@
 //! the `covalid` command line. The numerics live in `covalid-model`.
 
 pub mod cli;
+pub mod compare;
 pub mod export;
 pub mod report;
 pub mod scenario;
+pub mod signal;
+pub mod twin;
+pub mod validation;

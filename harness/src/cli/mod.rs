@@ -3,7 +3,9 @@
 //! Exit codes a CI gate can trust: 0 success (agreement), 1 disagreement, 2 bad input (flags,
 //! scenario, pose, paths), 3 an internal failure (a bug, or a solver that did not converge).
 
+mod check;
 mod modes;
+pub mod run;
 
 use std::process::ExitCode;
 
@@ -27,6 +29,8 @@ impl Failure {
     }
 }
 
+/// Exit code for a disagreement between the models.
+pub const EXIT_DISAGREEMENT: u8 = 1;
 /// Exit code for bad input.
 pub const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code for an internal failure.
@@ -34,7 +38,7 @@ pub const EXIT_INTERNAL: u8 = 3;
 
 /// covalid: FE substructure model of the A3 parallel spindle head, and its co-validation.
 ///
-/// With no subcommand, runs `modes` on the built-in default scenario (the paper's prototype).
+/// With no subcommand, runs `run` on the built-in default scenario (the paper's prototype).
 #[derive(Debug, Parser)]
 #[command(name = "covalid", version, about, long_about = None)]
 pub struct Cli {
@@ -46,6 +50,10 @@ pub struct Cli {
 enum Command {
     /// Natural frequencies, modal masses and energy shares of the FE model at one pose.
     Modes(modes::ModesArgs),
+    /// The FE model and the rapier twin at one pose, compared mode by mode, with a verdict.
+    Run(run::RunArgs),
+    /// Every scenario under a folder, at every pose it lists.
+    Check(check::CheckArgs),
 }
 
 /// Run the command line; the process's exit code.
@@ -53,7 +61,9 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Modes(args)) => modes::run(&args),
-        None => modes::run(&modes::ModesArgs::default()),
+        Some(Command::Run(args)) => run::run(&args),
+        Some(Command::Check(args)) => check::run(&args),
+        None => run::run(&run::RunArgs::default()),
     };
     match result {
         Ok(code) => code,

@@ -57,6 +57,32 @@ pub struct Scenario {
     pub theta_max_rad: f64,
     /// The poses the scenario is checked at (at least one).
     pub poses: Vec<PoseSpec>,
+    /// The twin's settings.
+    pub twin: TwinSpec,
+    /// The verdict's tolerances.
+    pub tolerances: crate::compare::Tolerances,
+}
+
+/// The twin's settings as the scenario gives them; `None` fields are derived at run time
+/// (see [`crate::cli`]'s `run`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwinSpec {
+    /// Rigid segments per limb.
+    pub segments_per_limb: usize,
+    /// Time step, s.
+    pub dt_s: Option<f64>,
+    /// Solver substeps per step.
+    pub substeps: usize,
+    /// Gauss-Seidel sweeps per substep.
+    pub solver_sweeps: usize,
+    /// Simulated time after the impulse, s.
+    pub duration_s: Option<f64>,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: Option<f64>,
+    /// Light damping: ratio at the first FE mode, stiffness-proportional.
+    pub damping_ratio: f64,
+    /// Largest platform speed the impulse gives, m/s.
+    pub impulse_speed_m_per_s: f64,
 }
 
 impl Scenario {

@@ -23,6 +23,10 @@ pub struct RawScenario {
     pub r_joint: RawRJoint,
     #[serde(default)]
     pub model: RawModel,
+    #[serde(default)]
+    pub twin: RawTwin,
+    #[serde(default)]
+    pub validation: RawValidation,
     /// Poses the scenario is checked at; the home pose (0, 0, h_max) when absent.
     #[serde(default)]
     pub poses: Vec<RawPose>,
@@ -159,4 +163,54 @@ pub struct RawPose {
     pub psi_deg: f64,
     pub theta_deg: f64,
     pub z_mm: f64,
+}
+
+/// The rapier twin. Absent timing fields are derived from the model at run time.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawTwin {
+    pub segments_per_limb: i64,
+    pub dt_s: Option<f64>,
+    pub substeps: i64,
+    pub solver_sweeps: i64,
+    pub duration_s: Option<f64>,
+    pub sample_rate_hz: Option<f64>,
+    pub damping_ratio: f64,
+    pub impulse_speed_m_per_s: f64,
+}
+
+impl Default for RawTwin {
+    fn default() -> Self {
+        Self {
+            segments_per_limb: 10,
+            dt_s: None,
+            substeps: 32,
+            solver_sweeps: 2,
+            duration_s: None,
+            sample_rate_hz: None,
+            damping_ratio: 0.0,
+            impulse_speed_m_per_s: 1e-4,
+        }
+    }
+}
+
+/// Agreement tolerances of the verdict.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawValidation {
+    pub modes: i64,
+    pub eigen_vs_fe_pct: f64,
+    pub fft_vs_eigen_pct: f64,
+    pub mac_min: f64,
+}
+
+impl Default for RawValidation {
+    fn default() -> Self {
+        Self {
+            modes: 6,
+            eigen_vs_fe_pct: 0.3,
+            fft_vs_eigen_pct: 0.2,
+            mac_min: 0.9,
+        }
+    }
 }

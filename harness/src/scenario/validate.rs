@@ -8,7 +8,7 @@ use covalid_model::{
 use nalgebra::Vector3;
 
 use super::{
-    Scenario, ScenarioError, Source,
+    Scenario, ScenarioError, Source, TwinSpec,
     raw::{RawAxesNPerUm, RawBeamTheory, RawScenario},
 };
 
@@ -17,7 +17,7 @@ use super::{
 pub const MAX_ELEMENTS_PER_LIMB: i64 = 200;
 
 /// A pose in scenario units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct PoseSpec {
     /// Precession psi, degrees.
     pub psi_deg: f64,
@@ -255,7 +255,68 @@ pub(super) fn validate(
             "geometry.h_max_mm (the home pose)",
         )?);
     }
+    let t = &raw.twin;
+    if !(2..=MAX_ELEMENTS_PER_LIMB).contains(&t.segments_per_limb) {
+        return Err(c.fail(
+            "twin.segments_per_limb",
+            t.segments_per_limb,
+            &format!("a whole number from 2 to {MAX_ELEMENTS_PER_LIMB}"),
+        ));
+    }
+    for (field, v) in [
+        ("twin.substeps", t.substeps),
+        ("twin.solver_sweeps", t.solver_sweeps),
+    ] {
+        if !(1..=256).contains(&v) {
+            return Err(c.fail(field, v, "a whole number from 1 to 256"));
+        }
+    }
+    let optional_positive = |field: &str, v: Option<f64>| match v {
+        Some(x) => c.positive(field, x).map(Some),
+        None => Ok(None),
+    };
+    let twin = TwinSpec {
+        segments_per_limb: t.segments_per_limb as usize,
+        dt_s: optional_positive("twin.dt_s", t.dt_s)?,
+        substeps: t.substeps as usize,
+        solver_sweeps: t.solver_sweeps as usize,
+        duration_s: optional_positive("twin.duration_s", t.duration_s)?,
+        sample_rate_hz: optional_positive("twin.sample_rate_hz", t.sample_rate_hz)?,
+        damping_ratio: if t.damping_ratio.is_finite() && (0.0..0.2).contains(&t.damping_ratio) {
+            t.damping_ratio
+        } else {
+            return Err(c.fail(
+                "twin.damping_ratio",
+                t.damping_ratio,
+                "from 0 up to 0.2 (light damping)",
+            ));
+        },
+        impulse_speed_m_per_s: c.positive("twin.impulse_speed_m_per_s", t.impulse_speed_m_per_s)?,
+    };
+    let v = &raw.validation;
+    let dofs = 18 * mesh.elements_per_limb as i64 + 24;
+    if !(1..=dofs.min(24)).contains(&v.modes) {
+        return Err(c.fail(
+            "validation.modes",
+            v.modes,
+            &format!("a whole number from 1 to {}", dofs.min(24)),
+        ));
+    }
+    let tolerances = crate::compare::Tolerances {
+        modes: v.modes as usize,
+        eigen_vs_fe_pct: c.positive("validation.eigen_vs_fe_pct", v.eigen_vs_fe_pct)?,
+        fft_vs_eigen_pct: c.positive("validation.fft_vs_eigen_pct", v.fft_vs_eigen_pct)?,
+        mac_min: c.within(
+            "validation.mac_min",
+            v.mac_min,
+            0.0,
+            1.0,
+            "strictly between 0 and 1",
+        )?,
+    };
     Ok(Scenario {
+        twin,
+        tolerances,
         name: raw.name,
         description: raw.description,
         source,

@@ -1,0 +1,197 @@
+//! The twin in rapier: the lumped bodies as rigid bodies, the springs as generic impulse joints
+//! whose free axes are driven by force-based motors acting as springs (locked axes are
+//! rapier's own constraints), no gravity, an impulse on the platform, and the response sampled
+//! at a fixed rate.
+
+use nalgebra::Vector3;
+use rapier3d_f64::prelude::*;
+
+use super::{
+    convert::{pose_to_glam, vec_from_glam, vec_to_glam},
+    lumped::{AxisSpring, LumpedTwin, Side},
+};
+
+/// How the twin is integrated and sampled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimParams {
+    /// Rapier time step, s.
+    pub dt_s: f64,
+    /// Solver substeps per step (`num_solver_iterations`); the springs are integrated
+    /// implicitly over each substep h = dt / substeps.
+    pub substeps: usize,
+    /// Simulated time after the impulse, s.
+    pub duration_s: f64,
+    /// Steps between samples (the sample rate is 1 / (dt * sample_every)).
+    pub sample_every: usize,
+    /// Gauss-Seidel sweeps of the velocity solver per substep (`num_internal_pgs_iterations`).
+    pub solver_sweeps: usize,
+    /// Stiffness-proportional damping coefficient beta (c = beta k on every spring), s; 0 for
+    /// none. A damping ratio zeta at angular frequency omega is beta = 2 zeta / omega.
+    pub stiffness_damping_s: f64,
+}
+
+impl SimParams {
+    /// Samples per second.
+    pub fn sample_rate_hz(&self) -> f64 {
+        1.0 / (self.dt_s * self.sample_every as f64)
+    }
+    /// Number of samples recorded.
+    pub fn samples(&self) -> usize {
+        (self.duration_s / (self.dt_s * self.sample_every as f64)).round() as usize
+    }
+}
+
+/// An impulse on the platform: a linear impulse through its centre A and an angular impulse.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Impulse {
+    /// Linear impulse, base frame, N·s.
+    pub linear_n_s: Vector3<f64>,
+    /// Angular impulse about A, base frame, N·m·s.
+    pub angular_n_m_s: Vector3<f64>,
+}
+
+/// The sampled response of one impulse test.
+#[derive(Debug, Clone)]
+pub struct Response {
+    /// Samples per second.
+    pub sample_rate_hz: f64,
+    /// Channel names, e.g. `platform/vx`, `platform/wz`, `limb1/tip/vy`.
+    pub channels: Vec<String>,
+    /// One row per channel, one column per sample (velocities in m/s and rad/s).
+    pub data: Vec<Vec<f64>>,
+    /// Every body's displacement from its rest position at each sample (m), for recordings.
+    pub displacements_m: Vec<Vec<Vector3<f64>>>,
+}
+
+/// Platform channels: velocity of A (x, y, z), then angular velocity (x, y, z), base frame.
+pub const PLATFORM_CHANNELS: usize = 6;
+
+/// Build the rapier world for `twin`.
+fn build_world(twin: &LumpedTwin, sim: &SimParams) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    world.integration_parameters.dt = sim.dt_s;
+    world.integration_parameters.num_solver_iterations = sim.substeps;
+    world.integration_parameters.num_internal_pgs_iterations = sim.solver_sweeps;
+    world.integration_parameters.warmstart_joints = true;
+    let ground = world.bodies.insert(RigidBodyBuilder::fixed());
+    let handles: Vec<RigidBodyHandle> = twin
+        .bodies
+        .iter()
+        .map(|b| {
+            let props = MassProperties::new(
+                Vector::ZERO,
+                b.mass_kg,
+                vec_to_glam(&b.principal_inertia_kg_m2),
+            );
+            world.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .pose(pose_to_glam(&b.com_m, &b.frame))
+                    .additional_mass_properties(props)
+                    .can_sleep(false),
+            )
+        })
+        .collect();
+    const LIN: [JointAxis; 3] = [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ];
+    const ANG: [JointAxis; 3] = [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ];
+    for s in &twin.springs {
+        // The joint frame on each side: its axes are the spring's, its origin the anchor.
+        let local = |side: Side| match side {
+            Side::Ground => pose_to_glam(&s.anchor_m, &s.frame),
+            Side::Body(i) => {
+                let b = &twin.bodies[i];
+                let r = b.frame.transpose();
+                pose_to_glam(&(r * (s.anchor_m - b.com_m)), &(r * s.frame))
+            }
+        };
+        let mut locked = JointAxesMask::empty();
+        for (axis, spring) in LIN
+            .iter()
+            .chain(ANG.iter())
+            .zip(s.linear.iter().chain(&s.angular))
+        {
+            if *spring == AxisSpring::Locked {
+                locked |= (*axis).into();
+            }
+        }
+        let mut joint = GenericJointBuilder::new(locked)
+            .local_frame1(local(s.a))
+            .local_frame2(local(Side::Body(s.b)))
+            .build();
+        for (axis, spring) in LIN
+            .iter()
+            .chain(ANG.iter())
+            .zip(s.linear.iter().chain(&s.angular))
+        {
+            if let AxisSpring::Stiffness(k) = *spring {
+                joint.set_motor_model(*axis, MotorModel::ForceBased);
+                joint.set_motor(*axis, 0.0, 0.0, k, sim.stiffness_damping_s * k);
+            }
+        }
+        let first = match s.a {
+            Side::Ground => ground,
+            Side::Body(i) => handles[i],
+        };
+        world
+            .impulse_joints
+            .insert(first, handles[s.b], joint, true);
+    }
+    (world, handles)
+}
+
+/// Run one impulse test: step once (an impulse before the first step is lost), apply the
+/// impulse to the platform, then integrate `duration_s` and sample every `sample_every` steps.
+pub fn impulse_test(twin: &LumpedTwin, sim: &SimParams, impulse: &Impulse) -> Response {
+    let (mut world, handles) = build_world(twin, sim);
+    world.step();
+    let platform = handles[twin.platform];
+    {
+        let rb = &mut world.bodies[platform];
+        rb.apply_impulse(vec_to_glam(&impulse.linear_n_s), true);
+        rb.apply_torque_impulse(vec_to_glam(&impulse.angular_n_m_s), true);
+    }
+    let mut channels: Vec<String> = ["vx", "vy", "vz", "wx", "wy", "wz"]
+        .iter()
+        .map(|c| format!("platform/{c}"))
+        .collect();
+    let tips: Vec<usize> = twin.limb_first.to_vec();
+    for limb in 0..3 {
+        for c in ["vx", "vy", "vz"] {
+            channels.push(format!("limb{}/tip/{c}", limb + 1));
+        }
+    }
+    let samples = sim.samples();
+    let mut data = vec![Vec::with_capacity(samples); channels.len()];
+    let mut displacements_m = Vec::with_capacity(samples);
+    let rest: Vec<Vector3<f64>> = twin.bodies.iter().map(|b| b.com_m).collect();
+    for _ in 0..samples {
+        for _ in 0..sim.sample_every {
+            world.step();
+        }
+        let p = &world.bodies[platform];
+        let (v, w) = (vec_from_glam(p.linvel()), vec_from_glam(p.angvel()));
+        for a in 0..3 {
+            data[a].push(v[a]);
+            data[3 + a].push(w[a]);
+        }
+        for (limb, &tip) in tips.iter().enumerate() {
+            let v = vec_from_glam(world.bodies[handles[tip]].linvel());
+            for a in 0..3 {
+                data[PLATFORM_CHANNELS + 3 * limb + a].push(v[a]);
+            }
+        }
+        displacements_m.push(
+            handles
+                .iter()
+                .zip(&rest)
+                .map(|(h, r)| vec_from_glam(world.bodies[*h].translation()) - r)
+                .collect(),
+        );
+    }
+    Response {
+        sample_rate_hz: sim.sample_rate_hz(),
+        channels,
+        data,
+        displacements_m,
+    }
+}
