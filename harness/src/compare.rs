@@ -1,14 +1,18 @@
 //! The verdict: each of the lowest FE modes paired with the twin's own eigenmode (by order) and
 //! with a spectral peak of the impulse test aimed at it (by frequency and by the MAC between
-//! the FE mode's platform motion and the operating shape at the peak), and judged against the
+//! the FE mode's motion and the operating shape at the peak), and judged against the
 //! scenario's tolerances.
 //!
-//! The MAC is weighted by the platform's 6x6 mass matrix M_P, so translations and rotations
-//! count by their kinetic energy: MAC = |phi^T M_P psi|^2 / ((phi^T M_P phi)(psi^H M_P psi)).
-//! Velocity spectra are i omega times displacement spectra, a complex scalar the MAC ignores.
+//! The MAC compares the motion of the platform (6 DOFs) and of the three limb tips (the
+//! S-joint nodes A_i, 3 translations each): 15 coordinates, weighted by the platform's 6x6 mass
+//! matrix M_P and the tip bodies' masses, so every coordinate counts by its kinetic energy:
+//! MAC = |phi^T W psi|^2 / ((phi^T W phi)(psi^H W psi)). The tips matter: a limb mode can
+//! carry 0.2 % of its energy in the platform (joints x 0.5 at theta = 40 deg, mode 5), and a
+//! platform-only MAC then measures the leakage of its neighbours (0.69 measured) rather than
+//! the mode. Velocity spectra are i omega times displacement spectra, a scalar the MAC ignores.
 
 use covalid_model::Analysis;
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use realfft::num_complex::Complex;
 use serde::Serialize;
 
@@ -30,7 +34,7 @@ pub struct Tolerances {
     pub eigen_vs_fe_pct: f64,
     /// Largest |twin FFT - twin eigen| / twin eigen, percent.
     pub fft_vs_eigen_pct: f64,
-    /// Smallest MAC between the FE mode's platform motion and the operating shape at its peak.
+    /// Smallest MAC between the FE mode (platform and limb tips) and the operating shape at its peak.
     pub mac_min: f64,
 }
 
@@ -63,9 +67,9 @@ pub struct ModeComparison {
     pub fft_gap_pct: Option<f64>,
     /// (twin ESPRIT - twin eigen) / twin eigen, percent.
     pub esprit_gap_pct: Option<f64>,
-    /// MAC between the FE platform motion and the operating shape at the paired peak.
+    /// MAC between the FE mode and the operating shape at the paired peak (platform and tips).
     pub mac: f64,
-    /// MAC between the FE and twin-eigen platform motions.
+    /// MAC between the FE and twin-eigen modes (platform and tips).
     pub eigen_mac: f64,
     pub pass: bool,
     /// Why it failed, if it did.
@@ -79,17 +83,57 @@ pub struct Verdict {
     pub pass: bool,
 }
 
-fn mac(m: &Matrix6<f64>, phi: &Vector6<f64>, psi: &[Complex<f64>; 6]) -> f64 {
-    let mpsi: Vec<Complex<f64>> = (0..6)
-        .map(|r| (0..6).map(|c| psi[c] * m[(r, c)]).sum())
+/// Coordinates the MAC compares: platform (6) then the three limb tips (3 each).
+pub const MAC_COORDS: usize = PLATFORM_CHANNELS + 9;
+
+/// The MAC weight: M_P on the platform block, the tip body's mass on each tip block.
+fn mac_weight(m: &Matrix6<f64>, tip_mass_kg: f64) -> DMatrix<f64> {
+    let mut w = DMatrix::zeros(MAC_COORDS, MAC_COORDS);
+    w.view_mut((0, 0), (6, 6)).copy_from(m);
+    for i in PLATFORM_CHANNELS..MAC_COORDS {
+        w[(i, i)] = tip_mass_kg;
+    }
+    w
+}
+
+fn mac(w: &DMatrix<f64>, phi: &DVector<f64>, psi: &[Complex<f64>]) -> f64 {
+    let n = phi.len();
+    let wpsi: Vec<Complex<f64>> = (0..n)
+        .map(|r| (0..n).map(|c| psi[c] * w[(r, c)]).sum())
         .collect();
-    let cross: Complex<f64> = (0..6).map(|r| mpsi[r] * phi[r]).sum();
-    let phi_m_phi = phi.dot(&(m * phi));
-    let psi_m_psi: f64 = (0..6).map(|r| (psi[r].conj() * mpsi[r]).re).sum();
-    if phi_m_phi <= 0.0 || psi_m_psi <= 0.0 {
+    let cross: Complex<f64> = (0..n).map(|r| wpsi[r] * phi[r]).sum();
+    let phi_w_phi = phi.dot(&(w * phi));
+    let psi_w_psi: f64 = (0..n).map(|r| (psi[r].conj() * wpsi[r]).re).sum();
+    if phi_w_phi <= 0.0 || psi_w_psi <= 0.0 {
         return 0.0;
     }
-    cross.norm_sqr() / (phi_m_phi * psi_m_psi)
+    cross.norm_sqr() / (phi_w_phi * psi_w_psi)
+}
+
+/// FE mode j over the MAC coordinates: the platform's 6 DOFs, then each limb's node A_i.
+fn fe_mac_shape(fe: &Analysis, j: usize) -> DVector<f64> {
+    let dofs = &fe.assembly.dofs;
+    DVector::from_fn(MAC_COORDS, |r, _| {
+        let dof = if r < 6 {
+            dofs.platform() + r
+        } else {
+            dofs.node((r - 6) / 3, 0) + (r - 6) % 3
+        };
+        fe.modes.shapes[(dof, j)]
+    })
+}
+
+/// Twin eigenmode j over the MAC coordinates: the platform body, then each limb's tip body.
+fn twin_mac_shape(twin: &TwinResult, j: usize) -> DVector<f64> {
+    let t = &twin.twin;
+    DVector::from_fn(MAC_COORDS, |r, _| {
+        let dof = if r < 6 {
+            6 * t.platform + r
+        } else {
+            6 * t.limb_first[(r - 6) / 3] + (r - 6) % 3
+        };
+        twin.eigen.shapes[(dof, j)]
+    })
 }
 
 /// Kinetic-energy-weighted magnitude per bin: the platform channels weighted by the diagonal
@@ -153,22 +197,24 @@ fn pct(a: f64, b: f64) -> f64 {
 /// Pair and judge.
 pub fn compare(fe: &Analysis, twin: &TwinResult, tol: &Tolerances) -> Verdict {
     let m = platform_mass(&twin.twin);
-    let twin_first = 6 * twin.twin.platform;
+    let tip_mass = twin.twin.bodies[twin.twin.limb_first[0]].mass_kg;
+    let w = mac_weight(&m, tip_mass);
     let modes: Vec<ModeComparison> = (0..tol.modes.min(fe.modes.len()))
         .map(|j| {
             let fe_hz = fe.modes.frequencies_hz[j];
-            let phi = fe_platform_shape(fe, j);
+            let phi = fe_mac_shape(fe, j);
             let twin_eigen_hz = twin.eigen.frequencies_hz[j];
-            let twin_phi = Vector6::from_fn(|r, _| twin.eigen.shapes[(twin_first + r, j)]);
-            let as_complex = twin_phi.map(|x| Complex::new(x, 0.0));
-            let eigen_mac = mac(&m, &phi, &[0, 1, 2, 3, 4, 5].map(|r| as_complex[r]));
+            let twin_phi: Vec<Complex<f64>> = twin_mac_shape(twin, j)
+                .iter()
+                .map(|&x| Complex::new(x, 0.0))
+                .collect();
+            let eigen_mac = mac(&w, &phi, &twin_phi);
 
             let run = twin.runs.iter().find(|r| r.target_mode == j);
             let (mut twin_fft_hz, mut best_mac, mut esprit_pole) = (None, 0.0, None);
             if let Some(run) = run {
                 let resp = &run.response;
                 let s = spectra(&resp.data, resp.sample_rate_hz, Window::Hann, 4);
-                let tip_mass = twin.twin.bodies[twin.twin.limb_first[0]].mass_kg;
                 let mag = weighted_magnitude(&s, &m, tip_mass);
                 let (lo, hi) = (
                     twin_eigen_hz * (1.0 - PAIRING_WINDOW),
@@ -182,8 +228,9 @@ pub fn compare(fe: &Analysis, twin: &TwinResult, tol: &Tolerances) -> Verdict {
                 };
                 for mut peak in find_peaks(&s.freqs_hz[k0..=k1], &mag[k0..=k1], MIN_PROMINENCE) {
                     peak.bin += k0;
-                    let psi = [0, 1, 2, 3, 4, 5].map(|c| s.values[c][peak.bin]);
-                    let value = mac(&m, &phi, &psi);
+                    let psi: Vec<Complex<f64>> =
+                        (0..MAC_COORDS).map(|c| s.values[c][peak.bin]).collect();
+                    let value = mac(&w, &phi, &psi);
                     let nearer = twin_fft_hz.is_none_or(|f: f64| {
                         (peak.freq_hz - twin_eigen_hz).abs() < (f - twin_eigen_hz).abs()
                     });

@@ -51,7 +51,7 @@ const SAMPLES_PER_PERIOD: f64 = 10.0;
 /// - dt: 90 % of the largest step the stiffest spring allows ([`twin::MAX_OMEGA_H`]).
 /// - sample rate: at least [`SAMPLES_PER_PERIOD`] samples per period of the highest FE mode
 ///   compared, as a whole number of steps per sample.
-/// - duration: 30 periods of the first FE mode, within 0.25 to 2 s, so that the FFT's
+/// - duration: 20 periods of the first FE mode, within 0.25 to 2 s, so that the FFT's
 ///   resolution 1 / T is a small fraction of the first frequency.
 /// - damping: stiffness-proportional, beta = 2 zeta / omega_1 (zeta at the first FE mode).
 pub fn resolve_config(
@@ -71,7 +71,7 @@ pub fn resolve_config(
         Some(fs) => ((1.0 / (fs * dt_s)).round() as usize).max(1),
         None => ((1.0 / (SAMPLES_PER_PERIOD * f_top * dt_s)).floor() as usize).max(1),
     };
-    let duration_s = spec.duration_s.unwrap_or((30.0 / f[0]).clamp(0.25, 2.0));
+    let duration_s = spec.duration_s.unwrap_or((20.0 / f[0]).clamp(0.25, 2.0));
     let omega_1 = 2.0 * std::f64::consts::PI * f[0];
     let sim = SimParams {
         dt_s,

@@ -64,24 +64,27 @@ fn assert_bad_input(o: &Output, needles: &[&str]) {
     }
 }
 
+/// The README's main command: no arguments runs `run` on the built-in prototype at its home
+/// pose, prints the six paired modes and the verdict, and exits 0 on agreement.
 #[test]
 fn no_arguments_runs_the_default_scenario() {
     let o = covalid(&[]);
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("a3-prototype") && out.contains("verdict: agreement"), "{out}");
+    let rows = out.lines().filter(|l| l.ends_with("pass")).count();
+    assert_eq!(rows, 6, "{out}");
+}
+
+#[test]
+fn modes_prints_six_modes_by_default() {
+    let o = covalid(&["modes"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
-    assert!(
-        out.contains("a3-prototype") && out.contains("204 DOFs"),
-        "{out}"
-    );
-    // Six mode rows, numbered 1 to 6.
+    assert!(out.contains("a3-prototype") && out.contains("204 DOFs"), "{out}");
     let rows = out
         .lines()
-        .filter(|l| {
-            l.trim_start()
-                .split(' ')
-                .next()
-                .is_some_and(|w| w.parse::<u32>().is_ok())
-        })
+        .filter(|l| l.trim_start().split(' ').next().is_some_and(|w| w.parse::<u32>().is_ok()))
         .count();
     assert_eq!(rows, 6, "{out}");
 }
@@ -318,4 +321,46 @@ fn timoshenko_option_runs_and_lowers_frequencies() {
     for (a, b) in f(&eb).iter().zip(f(&tim)) {
         assert!(b < *a, "Timoshenko {b} not below Euler-Bernoulli {a}");
     }
+}
+
+#[test]
+fn run_refuses_a_time_step_too_large_for_the_stiffest_spring() {
+    let text = prototype_with("substeps = 32 ", "dt_s = 1e-3\nsubsteps = 32 ");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.toml");
+    std::fs::write(&path, text).unwrap();
+    let o = covalid(&["run", path.to_str().unwrap()]);
+    assert_bad_input(&o, &["twin.dt_s", "limb", "beam element", "dt_s = "]);
+}
+
+#[test]
+fn twin_and_validation_fields_are_checked() {
+    let text = prototype_with("substeps = 32 ", "substeps = 0 ");
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["twin.substeps", "1 to 256"],
+    );
+    let text = prototype_with("mac_min = 0.9", "mac_min = 1.5");
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["validation.mac_min", "1.5"],
+    );
+    let text = prototype_with(
+        "segments_per_limb = 10",
+        "segments_per_limb = 10\nsegment_count = 3",
+    );
+    assert_bad_input(&run_with_scenario(&text, &[]), &["segment_count"]);
+}
+
+#[test]
+fn check_refuses_a_folder_that_is_not_there() {
+    assert_bad_input(
+        &covalid(&["check", "no/such/folder"]),
+        &["DIR", "no/such/folder"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    assert_bad_input(
+        &covalid(&["check", dir.path().to_str().unwrap()]),
+        &["no scenario files"],
+    );
 }

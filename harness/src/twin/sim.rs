@@ -195,3 +195,78 @@ pub fn impulse_test(twin: &LumpedTwin, sim: &SimParams, impulse: &Impulse) -> Re
         displacements_m,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{
+        signal::{
+            peaks::find_peaks,
+            spectrum::{Window, spectra},
+        },
+        twin::lumped::{Body, Spring, SpringKind},
+    };
+
+    /// One body on one force-based motor to the ground, in a tilted frame, every other axis
+    /// locked: it must ring at sqrt(k / m). The tolerance 0.05 % covers the implicit
+    /// substep's -(omega h)^2 / 3 (0.002 % here) and the spectral peak's refinement bias.
+    #[test]
+    fn a_motor_axis_is_a_spring_of_its_stated_stiffness() {
+        let frame = nalgebra::Rotation3::from_euler_angles(0.3, -0.5, 1.1).into_inner();
+        let (mass, k) = (5.0, 1e6);
+        let body = Body {
+            name: "probe".into(),
+            mass_kg: mass,
+            com_m: Vector3::new(0.1, 0.2, 0.3),
+            frame,
+            principal_inertia_kg_m2: Vector3::new(0.02, 0.03, 0.05),
+        };
+        for axis in 0..3 {
+            let mut linear = [AxisSpring::Locked; 3];
+            linear[axis] = AxisSpring::Stiffness(k);
+            let twin = LumpedTwin {
+                bodies: vec![body.clone()],
+                springs: vec![Spring {
+                    kind: SpringKind::RJoint { limb: 0 },
+                    a: Side::Ground,
+                    b: 0,
+                    anchor_m: body.com_m,
+                    frame,
+                    linear,
+                    angular: [AxisSpring::Locked; 3],
+                }],
+                limb_first: [0; 3],
+                r_body: [0; 3],
+                platform: 0,
+            };
+            let sim = SimParams {
+                dt_s: 1e-4,
+                substeps: 4,
+                duration_s: 1.0,
+                sample_every: 2,
+                solver_sweeps: 1,
+                stiffness_damping_s: 0.0,
+            };
+            let dir = frame.column(axis).into_owned();
+            let r = impulse_test(
+                &twin,
+                &sim,
+                &Impulse {
+                    linear_n_s: dir * 1e-3,
+                    angular_n_m_s: Vector3::zeros(),
+                },
+            );
+            let along: Vec<f64> = (0..r.data[0].len())
+                .map(|i| (0..3).map(|a| r.data[a][i] * dir[a]).sum())
+                .collect();
+            let s = spectra(&[along], r.sample_rate_hz, Window::Hann, 8);
+            let mag: Vec<f64> = s.values[0].iter().map(|c| c.norm()).collect();
+            let f = find_peaks(&s.freqs_hz, &mag, 0.5)[0].freq_hz;
+            let f0 = (k / mass).sqrt() / (2.0 * std::f64::consts::PI);
+            assert!(
+                (f / f0 - 1.0).abs() < 5e-4,
+                "axis {axis}: {f} Hz vs {f0} Hz"
+            );
+        }
+    }
+}

@@ -1,0 +1,51 @@
+//! The rapier twin's speed on the default scenario at home: rapier steps per second (criterion
+//! reports the throughput), and one whole validation (`covalid run`'s work minus printing).
+//!
+//! `cargo bench -p covalid --bench twin`
+
+use std::hint::black_box;
+
+use covalid::{
+    scenario,
+    twin::{
+        lumped,
+        sim::{Impulse, SimParams, impulse_test},
+    },
+    validation::{resolve_config, validate_pose},
+};
+use covalid_model::{ModalParams, analyze};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use nalgebra::Vector3;
+
+fn twin(c: &mut Criterion) {
+    let s = scenario::load("a3-prototype").unwrap();
+    let pose = s.home_pose().to_pose();
+    let fe = analyze(&s.params, &pose, &ModalParams { modes: 6 }).unwrap();
+    let twin = lumped::build(&s.params, &pose, s.twin.segments_per_limb).unwrap();
+    let config = resolve_config(&s, &fe, &twin).unwrap();
+    // 0.05 s of simulated time: enough steps to make the world's set-up negligible.
+    let steps = 300;
+    let sim = SimParams {
+        duration_s: steps as f64 * config.sim.dt_s,
+        sample_every: 1,
+        ..config.sim
+    };
+    let impulse = Impulse {
+        linear_n_s: Vector3::new(0.01, 0.0, 0.0),
+        angular_n_m_s: Vector3::zeros(),
+    };
+    let mut group = c.benchmark_group("twin");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(steps as u64));
+    group.bench_function("rapier_steps_default_scenario", |b| {
+        b.iter(|| impulse_test(black_box(&twin), &sim, &impulse))
+    });
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("validate_home_pose", |b| {
+        b.iter(|| validate_pose(black_box(&s), &s.home_pose()).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, twin);
+criterion_main!(benches);
