@@ -71,7 +71,10 @@ fn no_arguments_runs_the_default_scenario() {
     let o = covalid(&[]);
     assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
     let out = stdout(&o);
-    assert!(out.contains("a3-prototype") && out.contains("verdict: agreement"), "{out}");
+    assert!(
+        out.contains("a3-prototype") && out.contains("verdict: agreement"),
+        "{out}"
+    );
     let rows = out.lines().filter(|l| l.ends_with("pass")).count();
     assert_eq!(rows, 6, "{out}");
 }
@@ -81,10 +84,18 @@ fn modes_prints_six_modes_by_default() {
     let o = covalid(&["modes"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
-    assert!(out.contains("a3-prototype") && out.contains("204 DOFs"), "{out}");
+    assert!(
+        out.contains("a3-prototype") && out.contains("204 DOFs"),
+        "{out}"
+    );
     let rows = out
         .lines()
-        .filter(|l| l.trim_start().split(' ').next().is_some_and(|w| w.parse::<u32>().is_ok()))
+        .filter(|l| {
+            l.trim_start()
+                .split(' ')
+                .next()
+                .is_some_and(|w| w.parse::<u32>().is_ok())
+        })
         .count();
     assert_eq!(rows, 6, "{out}");
 }
