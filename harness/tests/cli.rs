@@ -375,3 +375,32 @@ fn check_refuses_a_folder_that_is_not_there() {
         &["no scenario files"],
     );
 }
+
+/// `run --json` carries, per mode, the keys the README documents; a pose no scenario lists.
+#[test]
+fn run_json_has_the_documented_fields() {
+    let o = covalid(&["run", "--json", "--pose", "150,20,790"]);
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
+    assert_eq!(v["scenario"], "a3-prototype");
+    assert_eq!(v["pose"]["psi_deg"], 150.0);
+    assert_eq!(v["pass"], true);
+    assert!(v["twin"]["dt_s"].as_f64().unwrap() > 0.0);
+    assert!(v["twin"]["stiffest_omega_h"].as_f64().unwrap() <= 1.5);
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 6);
+    for m in modes {
+        for key in [
+            "fe_hz",
+            "twin_eigen_hz",
+            "twin_fft_hz",
+            "twin_esprit_hz",
+            "mac",
+            "eigen_gap_pct",
+            "fft_gap_pct",
+        ] {
+            assert!(m[key].as_f64().is_some(), "{key} missing in {m}");
+        }
+        assert_eq!(m["pass"], true, "{m}");
+    }
+}
