@@ -6,6 +6,7 @@
 pub mod cli;
 pub mod compare;
 pub mod export;
+pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod signal;

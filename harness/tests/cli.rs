@@ -17,10 +17,17 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
+/// Recordings of these tests go to a temporary folder, never to the checkout's logs/.
+fn logs_dir() -> &'static Path {
+    static DIR: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| tempfile::tempdir().unwrap()).path()
+}
+
 fn covalid(args: &[&str]) -> Output {
     Command::new(BIN)
         .args(args)
         .current_dir(root())
+        .env("COVALID_LOGS_DIR", logs_dir())
         .output()
         .expect("covalid runs")
 }

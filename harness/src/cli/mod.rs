@@ -5,6 +5,7 @@
 
 mod check;
 mod modes;
+mod record_args;
 pub mod run;
 
 use std::process::ExitCode;

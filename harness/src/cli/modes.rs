@@ -6,7 +6,10 @@ use std::{path::PathBuf, process::ExitCode};
 use anyhow::Context;
 use covalid_model::{ModalParams, ModelError, analyze};
 
-use super::{Failure, parse_pose};
+use super::{
+    Failure, parse_pose,
+    record_args::{RecordArgs, record_with},
+};
 use crate::{
     export,
     report::ModesReport,
@@ -33,9 +36,8 @@ pub struct ModesArgs {
     /// Write K.npy, M.npy, dofs.csv and modes.json to DIR.
     #[arg(long, value_name = "DIR")]
     pub export: Option<PathBuf>,
-    /// Let --export replace files it wrote before.
-    #[arg(long)]
-    pub force: bool,
+    #[command(flatten)]
+    pub record: RecordArgs,
 }
 
 impl Default for ModesArgs {
@@ -47,7 +49,7 @@ impl Default for ModesArgs {
             elements: None,
             json: false,
             export: None,
-            force: false,
+            record: RecordArgs::default(),
         }
     }
 }
@@ -68,6 +70,7 @@ pub fn run(args: &ModesArgs) -> Result<ExitCode, Failure> {
             args.modes
         )));
     }
+    let sink = args.record.sink(&scenario.name, &pose)?;
     let analysis = analyze(
         &scenario.params,
         &pose.to_pose(),
@@ -81,19 +84,21 @@ pub fn run(args: &ModesArgs) -> Result<ExitCode, Failure> {
     })?;
     let report = ModesReport::new(&scenario, &pose, &analysis);
     if let Some(dir) = &args.export {
-        let written = export::export_model(dir, &analysis.assembly, &report, args.force).map_err(
-            |e| match e {
+        let written = export::export_model(dir, &analysis.assembly, &report, args.record.force)
+            .map_err(|e| match e {
                 export::ExportError::WouldOverwrite { .. }
                 | export::ExportError::NotADirectory(_) => Failure::input(e),
                 other => Failure::internal(other),
-            },
-        )?;
+            })?;
         if !args.json {
             for path in &written {
                 eprintln!("wrote {}", path.display());
             }
         }
     }
+    record_with(sink, &scenario.name, |rec| {
+        crate::record::record_modes(rec, &scenario, &analysis)
+    })?;
     if args.json {
         let text = serde_json::to_string_pretty(&report)
             .context("serialising the report")

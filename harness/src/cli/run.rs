@@ -6,7 +6,10 @@ use std::process::ExitCode;
 use anyhow::Context;
 use serde::Serialize;
 
-use super::{Failure, parse_pose};
+use super::{
+    Failure, parse_pose,
+    record_args::{RecordArgs, record_with},
+};
 use crate::{
     compare::ModeComparison,
     scenario::{self, PoseSpec, Scenario},
@@ -24,6 +27,8 @@ pub struct RunArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub record: RecordArgs,
 }
 
 impl Default for RunArgs {
@@ -32,6 +37,7 @@ impl Default for RunArgs {
             scenario: "a3-prototype".into(),
             pose: None,
             json: false,
+            record: RecordArgs::default(),
         }
     }
 }
@@ -188,7 +194,11 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         Some(p) => scenario::validate_cli_pose(&scenario, p).map_err(Failure::input)?,
         None => scenario.home_pose(),
     };
+    let sink = args.record.sink(&scenario.name, &pose)?;
     let v = validate_pose(&scenario, &pose).map_err(failure)?;
+    record_with(sink, &scenario.name, |rec| {
+        crate::record::record_validation(rec, &scenario, &v)
+    })?;
     if args.json {
         let text = serde_json::to_string_pretty(&RunReport::new(&scenario, &v))
             .context("serialising the report")

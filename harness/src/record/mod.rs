@@ -1,0 +1,505 @@
+//! Rerun recordings of both models, for inspection side by side in the viewer.
+//!
+//! Entity tree (metres, base frame):
+//! - `mechanism/{base, revolute_axes, limbs, s_joints, platform}`: the machine at its pose, limb
+//!   bodies as boxes of their real outer section;
+//! - `fe/modes/mode{j}/{limbs, platform}` on the `mode_phase` timeline: each FE mode shape as an
+//!   animated deformation (one period in 24 steps, its magnification stated in
+//!   `fe/modes/mode{j}/info`);
+//! - `twin/run{j}/bodies` on the `sim_time` timeline: the twin's bodies during impulse test j,
+//!   displacements magnified by the factor in `twin/run{j}/info`;
+//! - `twin/run{j}/channels/...` on `sim_time`: the sampled velocities;
+//! - `twin/run{j}/spectrum` (amplitude against frequency), with `spectrum/fe_modes` and
+//!   `spectrum/picked_peaks` marking the FE frequencies and the paired peaks;
+//! - `verdict` (the table as markdown), `metadata/scenario` (the TOML) and
+//!   `metadata/version`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use covalid_model::{Analysis, Assembly};
+use nalgebra::{Matrix3, Vector3};
+use rerun::{RecordingStream, RecordingStreamBuilder};
+
+use crate::{
+    compare::Verdict,
+    scenario::Scenario,
+    signal::spectrum::{Window, spectra},
+    validation::PoseValidation,
+};
+
+/// Where a recording goes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Sink {
+    /// An .rrd file.
+    File(PathBuf),
+    /// A running viewer, by its gRPC URL (`None`: the default local viewer).
+    Connect(Option<String>),
+    /// Spawn a viewer (the `rerun` binary on PATH) and stream to it.
+    Spawn,
+}
+
+/// Steps of the mode-shape animation per period.
+pub const MODE_PHASES: usize = 24;
+/// Largest displacement a mode shape is drawn with, m.
+pub const MODE_SHAPE_AMPLITUDE_M: f64 = 0.1;
+/// Largest displacement the twin's motion is drawn with, m.
+pub const TWIN_MOTION_AMPLITUDE_M: f64 = 0.05;
+/// Frames of the twin's motion per impulse test (the samples are decimated to about this).
+pub const TWIN_FRAMES: usize = 160;
+
+/// Open a recording stream to `sink`.
+pub fn open(sink: &Sink, recording_name: &str) -> anyhow::Result<RecordingStream> {
+    let builder = RecordingStreamBuilder::new("covalid").recording_name(recording_name);
+    let rec = match sink {
+        Sink::File(path) => builder
+            .save(path)
+            .with_context(|| format!("creating {}", path.display()))?,
+        Sink::Connect(None) => builder.connect_grpc().context("connecting to the viewer")?,
+        Sink::Connect(Some(url)) => builder
+            .connect_grpc_opts(url.clone())
+            .with_context(|| format!("connecting to {url}"))?,
+        Sink::Spawn => builder
+            .spawn()
+            .context("spawning the viewer (is `rerun` on PATH?)")?,
+    };
+    Ok(rec)
+}
+
+fn p32(v: &Vector3<f64>) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
+fn quat(frame: &Matrix3<f64>) -> rerun::Quaternion {
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(*frame),
+    );
+    rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32])
+}
+
+/// The mechanism at its pose.
+pub fn log_mechanism(
+    rec: &RecordingStream,
+    scenario: &Scenario,
+    a: &Assembly,
+) -> anyhow::Result<()> {
+    let g = &a.geometry;
+    let s = &scenario.params.section;
+    // The base frame B-xyz: z up, normal to the base triangle.
+    rec.log_static("/", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    let base: Vec<[f32; 3]> = g
+        .limbs
+        .iter()
+        .chain(g.limbs.first())
+        .map(|l| p32(&l.b))
+        .collect();
+    rec.log_static(
+        "mechanism/base",
+        &rerun::LineStrips3D::new([base])
+            .with_radii([0.004f32])
+            .with_colors([[120, 120, 120]]),
+    )?;
+    rec.log_static(
+        "mechanism/revolute_axes",
+        &rerun::Arrows3D::from_vectors(g.limbs.iter().map(|l| p32(&(l.x_axis() * 0.15))))
+            .with_origins(g.limbs.iter().map(|l| p32(&(l.b - l.x_axis() * 0.075))))
+            .with_colors([[230, 160, 40]]),
+    )?;
+    let centres: Vec<[f32; 3]> = g.limbs.iter().map(|l| p32(&(0.5 * (l.a + l.c)))).collect();
+    let half = [
+        (s.w1_m / 2.0) as f32,
+        (s.h1_m / 2.0) as f32,
+        (scenario.params.geometry.limb_length_m / 2.0) as f32,
+    ];
+    rec.log_static(
+        "mechanism/limbs",
+        &rerun::Boxes3D::from_centers_and_half_sizes(centres, [half; 3])
+            .with_quaternions(g.limbs.iter().map(|l| quat(&l.frame)))
+            .with_labels(["limb 1", "limb 2", "limb 3"])
+            .with_colors([[90, 140, 220, 120]]),
+    )?;
+    rec.log_static(
+        "mechanism/s_joints",
+        &rerun::Points3D::new(g.limbs.iter().map(|l| p32(&l.a)))
+            .with_radii([0.02f32])
+            .with_colors([[220, 60, 60]]),
+    )?;
+    let platform: Vec<[f32; 3]> = g
+        .limbs
+        .iter()
+        .chain(g.limbs.first())
+        .map(|l| p32(&l.a))
+        .collect();
+    rec.log_static(
+        "mechanism/platform",
+        &rerun::LineStrips3D::new([platform])
+            .with_radii([0.008f32])
+            .with_colors([[60, 180, 90]]),
+    )?;
+    Ok(())
+}
+
+/// Each FE mode as an animated deformation on the `mode_phase` timeline.
+pub fn log_fe_modes(rec: &RecordingStream, fe: &Analysis) -> anyhow::Result<()> {
+    let a = &fe.assembly;
+    let dofs = &a.dofs;
+    for (j, summary) in fe.summaries.iter().enumerate() {
+        let phi = fe.modes.shape(j);
+        let translation = |first: usize| Vector3::new(phi[first], phi[first + 1], phi[first + 2]);
+        let platform_eps = translation(dofs.platform());
+        let platform_xi = translation(dofs.platform() + 3);
+        let platform_at = |r: &Vector3<f64>| platform_eps + platform_xi.cross(r);
+        let mut largest = platform_eps.norm();
+        for limb in 0..3 {
+            for node in 0..=dofs.elements_per_limb {
+                largest = largest.max(translation(dofs.node(limb, node)).norm());
+            }
+        }
+        let scale = MODE_SHAPE_AMPLITUDE_M / largest.max(f64::MIN_POSITIVE);
+        let path = format!("fe/modes/mode{}", j + 1);
+        let e = &summary.energy;
+        rec.log_static(
+            format!("{path}/info"),
+            &rerun::TextDocument::from_markdown(format!(
+                "## FE mode {}: {:.3} Hz\n\nModal mass {:.1} kg (largest nodal translation 1 m).\n\n\
+                 Kinetic energy: platform {:.1} %, limbs {:.1} %.\n\n\
+                 Strain energy: limb bodies {:.1} %, S joints {:.1} %, R joints {:.1} %.\n\n\
+                 Drawn magnified: the largest displacement is shown as {:.0} mm (factor {:.3e}).",
+                j + 1,
+                summary.frequency_hz,
+                summary.modal_mass_kg,
+                100.0 * e.kinetic_platform,
+                100.0 * e.kinetic_limb.iter().sum::<f64>(),
+                100.0 * e.strain_limb_body.iter().sum::<f64>(),
+                100.0 * e.strain_s_joint.iter().sum::<f64>(),
+                100.0 * e.strain_r_joint.iter().sum::<f64>(),
+                MODE_SHAPE_AMPLITUDE_M * 1e3,
+                scale
+            )),
+        )?;
+        for k in 0..MODE_PHASES {
+            rec.set_time_sequence("mode_phase", k as i64);
+            let amp = scale * (2.0 * std::f64::consts::PI * k as f64 / MODE_PHASES as f64).sin();
+            let limbs: Vec<Vec<[f32; 3]>> = (0..3)
+                .map(|limb| {
+                    a.meshes[limb]
+                        .node_positions_m
+                        .iter()
+                        .enumerate()
+                        .map(|(node, p)| p32(&(p + amp * translation(dofs.node(limb, node)))))
+                        .collect()
+                })
+                .collect();
+            rec.log(
+                format!("{path}/limbs"),
+                &rerun::LineStrips3D::new(limbs).with_radii([0.006f32]),
+            )?;
+            let tri: Vec<[f32; 3]> = a
+                .geometry
+                .limbs
+                .iter()
+                .chain(a.geometry.limbs.first())
+                .map(|l| p32(&(l.a + amp * platform_at(&l.r))))
+                .collect();
+            rec.log(
+                format!("{path}/platform"),
+                &rerun::LineStrips3D::new([tri]).with_radii([0.01f32]),
+            )?;
+        }
+    }
+    rec.reset_time();
+    Ok(())
+}
+
+/// The twin's motion, channels and spectra for every impulse test.
+pub fn log_twin(rec: &RecordingStream, v: &PoseValidation) -> anyhow::Result<()> {
+    let twin = &v.twin;
+    for run in &twin.runs {
+        let j = run.target_mode + 1;
+        let path = format!("twin/run{j}");
+        let resp = &run.response;
+        let n = resp.data.first().map_or(0, Vec::len);
+        let dt = 1.0 / resp.sample_rate_hz;
+        // Channels as columns on sim_time.
+        let times: Vec<f64> = (0..n).map(|i| (i + 1) as f64 * dt).collect();
+        for (name, data) in resp.channels.iter().zip(&resp.data) {
+            rec.send_columns(
+                format!("{path}/channels/{name}"),
+                [rerun::TimeColumn::new_duration_secs(
+                    "sim_time",
+                    times.iter().copied(),
+                )],
+                rerun::Scalars::new(data.iter().copied()).columns_of_unit_batches()?,
+            )?;
+        }
+        // Body motion, magnified and decimated.
+        let largest = resp
+            .displacements_m
+            .iter()
+            .flat_map(|frame| frame.iter().map(|d| d.norm()))
+            .fold(0.0, f64::max);
+        let factor = TWIN_MOTION_AMPLITUDE_M / largest.max(f64::MIN_POSITIVE);
+        let every = (n / TWIN_FRAMES).max(1);
+        for (i, frame) in resp.displacements_m.iter().enumerate().step_by(every) {
+            rec.set_duration_secs("sim_time", times[i]);
+            let points: Vec<[f32; 3]> = twin
+                .twin
+                .bodies
+                .iter()
+                .zip(frame)
+                .map(|(b, d)| p32(&(b.com_m + factor * d)))
+                .collect();
+            rec.log(
+                format!("{path}/bodies"),
+                &rerun::Points3D::new(points).with_radii([0.012f32]),
+            )?;
+        }
+        rec.reset_time();
+        let imp = &run.impulse;
+        rec.log_static(
+            format!("{path}/info"),
+            &rerun::TextDocument::from_markdown(format!(
+                "## Impulse test {j} (aimed at FE mode {j})\n\nLinear impulse {:.3e} N s, angular impulse \
+                 {:.3e} N m s on the platform. Body displacements drawn magnified {:.3e} times (the largest, \
+                 {:.3e} m, shown as {:.0} mm).",
+                imp.linear_n_s.norm(),
+                imp.angular_n_m_s.norm(),
+                factor,
+                largest,
+                TWIN_MOTION_AMPLITUDE_M * 1e3
+            )),
+        )?;
+        // Spectrum of the platform channels up to 1.5 times the highest mode compared.
+        let s = spectra(&resp.data, resp.sample_rate_hz, Window::Hann, 4);
+        let f_top = 1.5 * v.fe.modes.frequencies_hz.last().copied().unwrap_or(100.0);
+        let bins: Vec<usize> = (0..s.freqs_hz.len())
+            .filter(|&k| s.freqs_hz[k] <= f_top)
+            .collect();
+        let amp: Vec<f64> = bins
+            .iter()
+            .map(|&k| {
+                s.values[..6]
+                    .iter()
+                    .map(|c| c[k].norm_sqr())
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect();
+        let freqs: Vec<f64> = bins.iter().map(|&k| s.freqs_hz[k]).collect();
+        let top = amp.iter().copied().fold(0.0, f64::max);
+        rec.log_static(
+            format!("{path}/spectrum"),
+            &rerun::BarChart::new(amp.clone()).with_abscissa(freqs.clone()),
+        )?;
+        let marks = |targets: &[f64]| -> Vec<f64> {
+            let mut m = vec![0.0; freqs.len()];
+            for &f in targets {
+                if let Some((k, _)) = freqs
+                    .iter()
+                    .enumerate()
+                    .min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs()))
+                {
+                    m[k] = top;
+                }
+            }
+            m
+        };
+        let fe_f: Vec<f64> = v.fe.modes.frequencies_hz.clone();
+        let picked: Vec<f64> = v
+            .verdict
+            .modes
+            .iter()
+            .filter_map(|m| m.twin_fft_hz)
+            .collect();
+        rec.log_static(
+            format!("{path}/spectrum/fe_modes"),
+            &rerun::BarChart::new(marks(&fe_f)).with_abscissa(freqs.clone()),
+        )?;
+        rec.log_static(
+            format!("{path}/spectrum/picked_peaks"),
+            &rerun::BarChart::new(marks(&picked)).with_abscissa(freqs.clone()),
+        )?;
+    }
+    Ok(())
+}
+
+/// The verdict table as markdown.
+pub fn verdict_markdown(scenario: &Scenario, v: &PoseValidation) -> String {
+    let t = &scenario.tolerances;
+    let mut s = format!(
+        "# {} at psi {} deg, theta {} deg, z {} mm\n\n| mode | FE Hz | twin eigen Hz | twin FFT Hz | ESPRIT Hz | eigen-FE % | FFT-eigen % | MAC | verdict |\n|---|---|---|---|---|---|---|---|---|\n",
+        scenario.name, v.pose.psi_deg, v.pose.theta_deg, v.pose.z_mm
+    );
+    let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+    for m in &v.verdict.modes {
+        s.push_str(&format!(
+            "| {} | {:.3} | {:.3} | {} | {} | {:+.3} | {} | {:.3} | {} |\n",
+            m.mode,
+            m.fe_hz,
+            m.twin_eigen_hz,
+            opt(m.twin_fft_hz),
+            opt(m.twin_esprit_hz),
+            m.eigen_gap_pct,
+            opt(m.fft_gap_pct),
+            m.mac,
+            if m.pass {
+                "pass".into()
+            } else {
+                format!("FAIL: {}", m.failures.join("; "))
+            }
+        ));
+    }
+    s.push_str(&format!(
+        "\nTolerances: |eigen - FE| <= {} %, |FFT - eigen| <= {} %, MAC >= {}.\n\n**Verdict: {}**\n",
+        t.eigen_vs_fe_pct,
+        t.fft_vs_eigen_pct,
+        t.mac_min,
+        verdict_word(&v.verdict)
+    ));
+    s
+}
+
+fn verdict_word(v: &Verdict) -> &'static str {
+    if v.pass { "agreement" } else { "DISAGREEMENT" }
+}
+
+fn log_metadata(rec: &RecordingStream, scenario: &Scenario) -> anyhow::Result<()> {
+    rec.log_static(
+        "metadata/scenario",
+        &rerun::TextDocument::from_markdown(format!(
+            "# Scenario {} ({})\n\n```toml\n{}\n```",
+            scenario.name, scenario.source, scenario.text
+        )),
+    )?;
+    rec.log_static(
+        "metadata/version",
+        &rerun::TextDocument::new(format!(
+            "covalid {} (rerun SDK 0.36.3)",
+            env!("CARGO_PKG_VERSION")
+        )),
+    )?;
+    Ok(())
+}
+
+fn send_blueprint(rec: &RecordingStream, modes: usize, twin: bool) -> anyhow::Result<()> {
+    use rerun::blueprint::{
+        BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView,
+        Tabs, TextDocumentView, TimeSeriesView, Vertical,
+    };
+    let mut spatial: Vec<ContainerLike> = (1..=modes)
+        .map(|j| {
+            Spatial3DView::new(format!("FE mode {j}"))
+                .with_origin("/")
+                .with_contents(["/mechanism/**".to_string(), format!("/fe/modes/mode{j}/**")])
+                .into()
+        })
+        .collect();
+    if twin {
+        spatial.insert(
+            0,
+            Spatial3DView::new("twin motion, impulse 1")
+                .with_origin("/")
+                .with_contents(["/mechanism/**", "/twin/run1/bodies"])
+                .into(),
+        );
+    }
+    let mut right: Vec<ContainerLike> = Vec::new();
+    if twin {
+        right.push(
+            TimeSeriesView::new("impulse 1: platform velocities")
+                .with_origin("/twin/run1/channels/platform")
+                .into(),
+        );
+        right.push(
+            BarChartView::new("impulse 1: spectrum")
+                .with_origin("/twin/run1/spectrum")
+                .into(),
+        );
+        right.push(
+            TextDocumentView::new("verdict")
+                .with_origin("/verdict")
+                .into(),
+        );
+    } else {
+        right.push(
+            TextDocumentView::new("mode 1")
+                .with_origin("/fe/modes/mode1/info")
+                .into(),
+        );
+    }
+    right.push(
+        TextDocumentView::new("scenario")
+            .with_origin("/metadata/scenario")
+            .into(),
+    );
+    let root = Horizontal::new([Tabs::new(spatial).into(), Vertical::new(right).into()]);
+    Blueprint::new(root).send(
+        rec,
+        BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        },
+    )?;
+    Ok(())
+}
+
+/// A whole validation: mechanism, FE modes, twin, verdict, metadata and a layout.
+pub fn record_validation(
+    rec: &RecordingStream,
+    scenario: &Scenario,
+    v: &PoseValidation,
+) -> anyhow::Result<()> {
+    send_blueprint(rec, v.fe.modes.len(), true)?;
+    log_metadata(rec, scenario)?;
+    log_mechanism(rec, scenario, &v.fe.assembly)?;
+    log_fe_modes(rec, &v.fe)?;
+    log_twin(rec, v)?;
+    rec.log_static(
+        "verdict",
+        &rerun::TextDocument::from_markdown(verdict_markdown(scenario, v)),
+    )?;
+    rec.flush_blocking()?;
+    Ok(())
+}
+
+/// The FE model alone (`covalid modes`).
+pub fn record_modes(
+    rec: &RecordingStream,
+    scenario: &Scenario,
+    fe: &Analysis,
+) -> anyhow::Result<()> {
+    send_blueprint(rec, fe.modes.len(), false)?;
+    log_metadata(rec, scenario)?;
+    log_mechanism(rec, scenario, &fe.assembly)?;
+    log_fe_modes(rec, fe)?;
+    rec.flush_blocking()?;
+    Ok(())
+}
+
+/// The default recording path: `<logs>/<scenario>-psi<..>-theta<..>-z<..>.rrd` under the
+/// folder `COVALID_LOGS_DIR` names (default `logs`), with `-2`, `-3`, ... added so that a run
+/// never replaces an earlier recording.
+pub fn default_path(scenario: &str, psi: f64, theta: f64, z: f64) -> PathBuf {
+    let dir =
+        std::env::var_os("COVALID_LOGS_DIR").map_or_else(|| PathBuf::from("logs"), PathBuf::from);
+    let stem = format!("{scenario}-psi{psi}-theta{theta}-z{z}");
+    let first = dir.join(format!("{stem}.rrd"));
+    if !first.exists() {
+        return first;
+    }
+    (2..)
+        .map(|k| dir.join(format!("{stem}-{k}.rrd")))
+        .find(|p| !p.exists())
+        .expect("an unused name")
+}
+
+/// Refuse to replace an existing file unless `force`.
+pub fn check_path(path: &Path, force: bool) -> Result<(), String> {
+    if path.exists() && !force {
+        return Err(format!(
+            "--rrd = {}: already exists; pass --force to replace it, or choose another path",
+            path.display()
+        ));
+    }
+    Ok(())
+}

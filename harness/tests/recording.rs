@@ -1,0 +1,145 @@
+//! Recordings as a user opens them: written by the CLI, read back through rerun's own reader
+//! (`ChunkStore::from_rrd_reader`), with the expected entities and row counts; never replacing
+//! a file without --force. Everything goes to a temporary folder.
+
+use std::{
+    collections::BTreeMap,
+    path::{Path, PathBuf},
+    process::{Command, Output},
+};
+
+use rerun::{ChunkStore, ChunkStoreConfig};
+
+const BIN: &str = env!("CARGO_BIN_EXE_covalid");
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn covalid(args: &[&str], logs: &Path) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(root())
+        .env("COVALID_LOGS_DIR", logs)
+        .output()
+        .expect("covalid runs")
+}
+
+/// Rows per entity path of the recording's data store (the blueprint store left out).
+fn rows_per_entity(path: &Path) -> BTreeMap<String, usize> {
+    let mut file = std::fs::File::open(path).unwrap();
+    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::ALL_DISABLED, &mut file).unwrap();
+    let mut rows = BTreeMap::new();
+    for (id, store) in &stores {
+        if id.kind() != rerun::StoreKind::Recording {
+            continue;
+        }
+        for chunk in store.iter_physical_chunks() {
+            *rows.entry(chunk.entity_path().to_string()).or_insert(0) += chunk.num_rows();
+        }
+    }
+    rows
+}
+
+#[test]
+fn run_records_both_models_and_the_verdict() {
+    let dir = tempfile::tempdir().unwrap();
+    // Two modes keep the test quick (two impulse tests instead of six).
+    let text = std::fs::read_to_string(root().join("scenarios/a3-prototype.toml"))
+        .unwrap()
+        .replace("modes = 6", "modes = 2");
+    let scenario = dir.path().join("two-modes.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let o = covalid(
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--rrd",
+            rrd.to_str().unwrap(),
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let expected_samples = (report["twin"]["duration_s"].as_f64().unwrap()
+        * report["twin"]["sample_rate_hz"].as_f64().unwrap())
+    .round() as usize;
+    let rows = rows_per_entity(&rrd);
+    for entity in [
+        "/mechanism/base",
+        "/mechanism/revolute_axes",
+        "/mechanism/limbs",
+        "/mechanism/s_joints",
+        "/mechanism/platform",
+        "/fe/modes/mode1/info",
+        "/fe/modes/mode2/platform",
+        "/twin/run1/info",
+        "/twin/run2/spectrum",
+        "/twin/run1/spectrum/fe_modes",
+        "/twin/run1/spectrum/picked_peaks",
+        "/verdict",
+        "/metadata/scenario",
+        "/metadata/version",
+    ] {
+        assert!(
+            rows.contains_key(entity),
+            "{entity} missing; have {:?}",
+            rows.keys()
+        );
+    }
+    // The mode animation: one row per phase step.
+    assert_eq!(rows["/fe/modes/mode1/limbs"], covalid::record::MODE_PHASES);
+    // Every sampled channel: one row per sample, duration x sample rate (1 of rounding).
+    let samples = rows["/twin/run1/channels/platform/vx"];
+    assert!(
+        samples.abs_diff(expected_samples) <= 1,
+        "{samples} samples, expected {expected_samples}"
+    );
+    for c in ["platform/wz", "limb3/tip/vz"] {
+        assert_eq!(rows[&format!("/twin/run2/channels/{c}")], samples);
+    }
+    // The twin's motion, decimated to about TWIN_FRAMES frames.
+    let frames = rows["/twin/run1/bodies"];
+    assert!(
+        (covalid::record::TWIN_FRAMES / 2..=2 * covalid::record::TWIN_FRAMES).contains(&frames),
+        "{frames}"
+    );
+
+    // The same path again without --force is refused, and the file is kept.
+    let before = std::fs::metadata(&rrd).unwrap().len();
+    let o = covalid(&["modes", "--rrd", rrd.to_str().unwrap()], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    assert_eq!(std::fs::metadata(&rrd).unwrap().len(), before);
+}
+
+#[test]
+fn default_names_never_collide_and_modes_records_too() {
+    let dir = tempfile::tempdir().unwrap();
+    for _ in 0..2 {
+        let o = covalid(&["modes", "--pose", "0,10,775"], dir.path());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let first = dir.path().join("a3-prototype-psi0-theta10-z775.rrd");
+    let second = dir.path().join("a3-prototype-psi0-theta10-z775-2.rrd");
+    assert!(first.is_file() && second.is_file());
+    let rows = rows_per_entity(&first);
+    assert!(
+        rows.contains_key("/fe/modes/mode6/platform"),
+        "{:?}",
+        rows.keys()
+    );
+    assert!(!rows.keys().any(|k| k.starts_with("/twin")));
+    let o = covalid(&["modes", "--no-rrd", "--pose", "0,10,775"], dir.path());
+    assert!(o.status.success());
+    assert!(
+        !dir.path()
+            .join("a3-prototype-psi0-theta10-z775-3.rrd")
+            .exists()
+    );
+}
