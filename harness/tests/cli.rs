@@ -2,20 +2,11 @@
 //! bad input. Bad input must exit with code 2 and name the field, the value and what is
 //! allowed; nothing the user made may be overwritten.
 
-use std::{
-    path::{Path, PathBuf},
-    process::{Command, Output},
-};
+mod common;
 
-const BIN: &str = env!("CARGO_BIN_EXE_covalid");
+use std::{path::Path, process::Output};
 
-/// The workspace root, so that `scenarios/...` paths resolve as in the README.
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
+use common::{covalid_in, root};
 
 /// Recordings of these tests go to a temporary folder, never to the checkout's logs/.
 fn logs_dir() -> &'static Path {
@@ -24,12 +15,7 @@ fn logs_dir() -> &'static Path {
 }
 
 fn covalid(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(root())
-        .env("COVALID_LOGS_DIR", logs_dir())
-        .output()
-        .expect("covalid runs")
+    covalid_in(args, logs_dir())
 }
 
 fn stderr(o: &Output) -> String {

@@ -2,31 +2,12 @@
 //! (`ChunkStore::from_rrd_reader`), with the expected entities and row counts; never replacing
 //! a file without --force. Everything goes to a temporary folder.
 
-use std::{
-    collections::BTreeMap,
-    path::{Path, PathBuf},
-    process::{Command, Output},
-};
+mod common;
 
+use std::{collections::BTreeMap, path::Path};
+
+use common::{covalid_in as covalid, root};
 use rerun::{ChunkStore, ChunkStoreConfig};
-
-const BIN: &str = env!("CARGO_BIN_EXE_covalid");
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
-
-fn covalid(args: &[&str], logs: &Path) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(root())
-        .env("COVALID_LOGS_DIR", logs)
-        .output()
-        .expect("covalid runs")
-}
 
 /// Rows per entity path of the recording's data store (the blueprint store left out).
 fn rows_per_entity(path: &Path) -> BTreeMap<String, usize> {
