@@ -6,8 +6,9 @@
 //! - `fe/modes/mode{j}/{limbs, platform}` on the `mode_phase` timeline: each FE mode shape as an
 //!   animated deformation (one period in 24 steps, its magnification stated in
 //!   `fe/modes/mode{j}/info`);
-//! - `twin/run{j}/bodies` on the `sim_time` timeline: the twin's bodies during impulse test j,
-//!   displacements magnified by the factor in `twin/run{j}/info`;
+//! - `twin/run{j}/bodies` on the `sim_time` timeline: every twin body's pose during impulse
+//!   test j (a small box in its principal frame), displacements and rotations magnified by the
+//!   factor in `twin/run{j}/info`;
 //! - `twin/run{j}/channels/...` on `sim_time`: the sampled velocities;
 //! - `twin/run{j}/spectrum` (amplitude against frequency), with `spectrum/fe_modes` and
 //!   `spectrum/picked_peaks` marking the FE frequencies and the paired peaks;
@@ -240,18 +241,36 @@ pub fn log_twin(rec: &RecordingStream, v: &PoseValidation) -> anyhow::Result<()>
             .fold(0.0, f64::max);
         let factor = TWIN_MOTION_AMPLITUDE_M / largest.max(f64::MIN_POSITIVE);
         let every = (n / TWIN_FRAMES).max(1);
-        for (i, frame) in resp.displacements_m.iter().enumerate().step_by(every) {
+        for (i, (frame, rotations)) in resp
+            .displacements_m
+            .iter()
+            .zip(&resp.rotations_rad)
+            .enumerate()
+            .step_by(every)
+        {
             rec.set_duration_secs("sim_time", times[i]);
-            let points: Vec<[f32; 3]> = twin
-                .twin
-                .bodies
+            let bodies = &twin.twin.bodies;
+            let centres: Vec<[f32; 3]> = bodies
                 .iter()
                 .zip(frame)
                 .map(|(b, d)| p32(&(b.com_m + factor * d)))
                 .collect();
+            // Each body as a small box in its principal frame, its rotation magnified by the
+            // same factor as its displacement.
+            let quats: Vec<rerun::Quaternion> = bodies
+                .iter()
+                .zip(rotations)
+                .map(|(b, r)| {
+                    let q =
+                        nalgebra::Rotation3::from_scaled_axis(factor * r).into_inner() * b.frame;
+                    quat(&q)
+                })
+                .collect();
             rec.log(
                 format!("{path}/bodies"),
-                &rerun::Points3D::new(points).with_radii([0.012f32]),
+                &rerun::Boxes3D::from_centers_and_half_sizes(centres, [[0.03f32, 0.02, 0.012]])
+                    .with_quaternions(quats)
+                    .with_colors([[240, 120, 30]]),
             )?;
         }
         rec.reset_time();
@@ -260,7 +279,7 @@ pub fn log_twin(rec: &RecordingStream, v: &PoseValidation) -> anyhow::Result<()>
             format!("{path}/info"),
             &rerun::TextDocument::from_markdown(format!(
                 "## Impulse test {j} (aimed at FE mode {j})\n\nLinear impulse {:.3e} N s, angular impulse \
-                 {:.3e} N m s on the platform. Body displacements drawn magnified {:.3e} times (the largest, \
+                 {:.3e} N m s on the platform. Body displacements and rotations drawn magnified {:.3e} times (the largest, \
                  {:.3e} m, shown as {:.0} mm).",
                 imp.linear_n_s.norm(),
                 imp.angular_n_m_s.norm(),

@@ -61,6 +61,8 @@ pub struct Response {
     pub data: Vec<Vec<f64>>,
     /// Every body's displacement from its rest position at each sample (m), for recordings.
     pub displacements_m: Vec<Vec<Vector3<f64>>>,
+    /// Every body's rotation from its rest orientation at each sample (rotation vector, rad).
+    pub rotations_rad: Vec<Vec<Vector3<f64>>>,
 }
 
 /// Platform channels: velocity of A (x, y, z), then angular velocity (x, y, z), base frame.
@@ -164,6 +166,11 @@ pub fn impulse_test(twin: &LumpedTwin, sim: &SimParams, impulse: &Impulse) -> Re
     let mut data = vec![Vec::with_capacity(samples); channels.len()];
     let mut displacements_m = Vec::with_capacity(samples);
     let rest: Vec<Vector3<f64>> = twin.bodies.iter().map(|b| b.com_m).collect();
+    let rest_rotations: Vec<_> = handles
+        .iter()
+        .map(|h| *world.bodies[*h].rotation())
+        .collect();
+    let mut rotations_rad = Vec::with_capacity(samples);
     for _ in 0..samples {
         for _ in 0..sim.sample_every {
             world.step();
@@ -187,12 +194,22 @@ pub fn impulse_test(twin: &LumpedTwin, sim: &SimParams, impulse: &Impulse) -> Re
                 .map(|(h, r)| vec_from_glam(world.bodies[*h].translation()) - r)
                 .collect(),
         );
+        rotations_rad.push(
+            handles
+                .iter()
+                .zip(&rest_rotations)
+                .map(|(h, q0)| {
+                    vec_from_glam((*world.bodies[*h].rotation() * q0.inverse()).to_scaled_axis())
+                })
+                .collect(),
+        );
     }
     Response {
         sample_rate_hz: sim.sample_rate_hz(),
         channels,
         data,
         displacements_m,
+        rotations_rad,
     }
 }
 
