@@ -34,8 +34,6 @@ pub struct PoseValidation {
     pub fe: Analysis,
     /// The twin's settings as used.
     pub config: TwinConfig,
-    /// The twin's stiffest spring and its local frequency (rad/s).
-    pub stiffest_spring: (String, f64),
     /// The twin's results.
     pub twin: TwinResult,
     /// The comparison.
@@ -60,7 +58,8 @@ pub fn resolve_config(
     twin: &lumped::LumpedTwin,
 ) -> Result<TwinConfig, ValidationError> {
     let spec = &scenario.twin;
-    let (spring, omega) = twin::stiffest_spring(twin);
+    let stiffest = twin::stiffest_spring(twin);
+    let omega = stiffest.1;
     let substeps = spec.substeps;
     let dt_s = spec
         .dt_s
@@ -81,14 +80,12 @@ pub fn resolve_config(
         solver_sweeps: spec.solver_sweeps,
         stiffness_damping_s: 2.0 * spec.damping_ratio / omega_1,
     };
-    twin::check_step(twin, &sim).map_err(|e| {
-        debug_assert_eq!(e.spring, spring);
-        ValidationError::Step(e)
-    })?;
+    twin::check_step(&stiffest, &sim).map_err(ValidationError::Step)?;
     Ok(TwinConfig {
         segments_per_limb: spec.segments_per_limb,
         sim,
         impulse_speed_m_per_s: spec.impulse_speed_m_per_s,
+        stiffest_spring: stiffest,
     })
 }
 
@@ -108,7 +105,6 @@ pub fn validate_pose(
     )?;
     let lumped = lumped::build(params, &model_pose, scenario.twin.segments_per_limb)?;
     let config = resolve_config(scenario, &fe, &lumped)?;
-    let stiffest_spring = twin::stiffest_spring(&lumped);
     let shapes: Vec<_> = (0..fe.modes.len())
         .map(|j| compare::fe_platform_shape(&fe, j))
         .collect();
@@ -118,7 +114,6 @@ pub fn validate_pose(
         pose: *pose,
         fe,
         config,
-        stiffest_spring,
         twin,
         verdict,
     })

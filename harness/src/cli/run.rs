@@ -101,8 +101,8 @@ impl<'a> RunReport<'a> {
                 sample_rate_hz: sim.sample_rate_hz(),
                 duration_s: sim.duration_s,
                 impulse_tests: v.twin.runs.len(),
-                stiffest_spring: v.stiffest_spring.0.clone(),
-                stiffest_omega_h: v.stiffest_spring.1 * sim.dt_s / sim.substeps as f64,
+                stiffest_spring: v.config.stiffest_spring.0.clone(),
+                stiffest_omega_h: v.config.stiffest_spring.1 * sim.dt_s / sim.substeps as f64,
             },
             tolerances: TolerancesReport {
                 modes: t.modes,

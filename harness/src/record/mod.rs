@@ -462,7 +462,8 @@ fn send_blueprint(rec: &RecordingStream, modes: usize, twin: bool) -> anyhow::Re
     Ok(())
 }
 
-/// A whole validation: mechanism, FE modes, twin, verdict, metadata and a layout.
+/// A whole validation: mechanism, FE modes, twin, verdict, metadata and a layout. The caller
+/// flushes (`cli::record_args::record_with` does).
 pub fn record_validation(
     rec: &RecordingStream,
     scenario: &Scenario,
@@ -477,7 +478,6 @@ pub fn record_validation(
         "verdict",
         &rerun::TextDocument::from_markdown(verdict_markdown(scenario, v)),
     )?;
-    rec.flush_blocking()?;
     Ok(())
 }
 
@@ -491,7 +491,6 @@ pub fn record_modes(
     log_metadata(rec, scenario)?;
     log_mechanism(rec, scenario, &fe.assembly)?;
     log_fe_modes(rec, fe)?;
-    rec.flush_blocking()?;
     Ok(())
 }
 

@@ -20,7 +20,7 @@ use lumped::{AxisSpring, LumpedTwin, Side};
 use sim::{Impulse, Response, SimParams};
 
 /// Settings of the twin (the scenario's `[twin]` table), SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TwinConfig {
     /// Rigid segments (elements) per limb, N.
     pub segments_per_limb: usize,
@@ -28,6 +28,8 @@ pub struct TwinConfig {
     pub sim: SimParams,
     /// Largest platform speed (of A, or r_p times its angular speed) the impulse gives, m/s.
     pub impulse_speed_m_per_s: f64,
+    /// The stiffest spring, which bounds the step: its name and local frequency, rad/s.
+    pub stiffest_spring: (String, f64),
 }
 
 /// Largest `omega_s h` the twin accepts for its stiffest spring, where omega_s is the spring's
@@ -83,13 +85,14 @@ pub fn stiffest_spring(twin: &LumpedTwin) -> (String, f64) {
     worst
 }
 
-/// Check the time step against [`MAX_OMEGA_H`].
-pub fn check_step(twin: &LumpedTwin, sim: &SimParams) -> Result<(), StepTooLarge> {
-    let (spring, omega) = stiffest_spring(twin);
+/// Check the time step against [`MAX_OMEGA_H`] for the twin's stiffest spring (as
+/// [`stiffest_spring`] gives it: its name and local angular frequency, rad/s).
+pub fn check_step(stiffest: &(String, f64), sim: &SimParams) -> Result<(), StepTooLarge> {
+    let (spring, omega) = (&stiffest.0, stiffest.1);
     let h = sim.dt_s / sim.substeps as f64;
     if omega * h > MAX_OMEGA_H {
         return Err(StepTooLarge {
-            spring,
+            spring: spring.clone(),
             omega_rad_s: omega,
             dt_max_s: MAX_OMEGA_H / omega * sim.substeps as f64,
         });
