@@ -135,7 +135,7 @@ pub struct Assembly {
 
 /// The element section of the limb body in the element frame (e1 along the limb from A_i
 /// towards C_i, e2 = x_i, e3 = e1 x e2 = -y_i).
-fn limb_beam_section(params: &A3Params) -> BeamSection {
+pub(crate) fn limb_beam_section(params: &A3Params) -> BeamSection {
     let props = params.section.properties();
     let shear_coefficients = match params.mesh.beam_theory {
         BeamTheory::EulerBernoulli => None,

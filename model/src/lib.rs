@@ -29,6 +29,8 @@ pub mod params;
 pub mod platform;
 pub mod section;
 pub mod sensitivity;
+pub mod structured;
+pub mod workplane;
 
 pub use assembly::{Assembly, Component, DofMap, assemble};
 pub use error::ModelError;

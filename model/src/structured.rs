@@ -1,0 +1,698 @@
+//! The model's structure, used for speed: three banded limbs coupled through the six platform
+//! DOFs (a block-arrow matrix), factorised by block elimination, and a block Krylov
+//! eigensolver that finds only the lowest few modes.
+//!
+//! Why this shape. In the global order of [`crate::assembly`], each limb's 6 (n + 1) DOFs
+//! couple only to neighbouring nodes (half-bandwidth 11: a 12-DOF element spans two nodes);
+//! the S joints couple each limb's node A_i to the platform; the R joints tie node B_i to the
+//! ground; no mass couples a limb to the platform. So
+//!
+//! ```text
+//!     | K11         K1p |          | M11             |
+//! K = |     K22     K2p |      M = |     M22         |
+//!     |         K33 K3p |          |         M33     |
+//!     | Kp1 Kp2 Kp3 Kpp |          |             Mpp |
+//! ```
+//!
+//! with banded `Kii`, `Mii` and `Kip` non-zero only in node A_i's three translation rows.
+//! K = L L^T costs three banded Cholesky factorisations plus a 6 x 6 Schur complement
+//! `S = Kpp - sum Kpi Kii^-1 Kip`, about 30 thousand flops at n = 10 instead of the 2.8
+//! million of a dense one, and each solve with K costs about 15 thousand.
+//!
+//! The lowest modes are the largest eigenvalues of `K^-1 M`, well separated from the rest
+//! (which crowd towards zero), so a block Krylov space of `K^-1 M` in the M inner product,
+//! with full re-orthogonalisation and a Rayleigh-Ritz projection on K, converges to them in a
+//! handful of blocks. The block holds more vectors than modes asked for, so a degenerate pair
+//! (the lateral modes at theta = 0, spec §9) is found as a pair.
+//!
+//! [`assemble_into`] builds the blocks directly (same element matrices as
+//! [`crate::assembly::assemble`], no per-element allocation; the two element lengths of a limb
+//! are transformed once each); [`BlockArrow::to_dense`] gives the global matrices back, and the
+//! tests hold the two assemblies and the two eigensolvers to each other.
+
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, SMatrix, SymmetricEigen};
+
+use crate::{
+    ModelError,
+    assembly::{DofMap, limb_beam_section, limb_mesh},
+    beam::{self, Matrix12},
+    joints,
+    kinematics::{self, Pose, PoseGeometry},
+    params::A3Params,
+    platform,
+};
+
+/// Half-bandwidth of a limb block: a 12-DOF element couples DOFs at most 11 apart.
+pub const LIMB_BANDWIDTH: usize = 11;
+
+/// A symmetric banded matrix, lower band stored row by row: row `i` holds columns
+/// `i - bw ..= i` (positions before column 0 are unused zeros), the diagonal last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    n: usize,
+    data: Vec<f64>,
+}
+
+impl Band {
+    const W: usize = LIMB_BANDWIDTH + 1;
+
+    fn zeros(n: usize) -> Self {
+        Self {
+            n,
+            data: vec![0.0; n * Self::W],
+        }
+    }
+
+    fn resize_zeroed(&mut self, n: usize) {
+        self.n = n;
+        self.data.clear();
+        self.data.resize(n * Self::W, 0.0);
+    }
+
+    #[inline]
+    fn idx(i: usize, j: usize) -> usize {
+        debug_assert!(j <= i && i - j <= LIMB_BANDWIDTH);
+        i * Self::W + LIMB_BANDWIDTH + j - i
+    }
+
+    /// Order of the matrix.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// True for a 0 x 0 matrix.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Entry (i, j), either triangle; zero outside the band.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        if i - j > LIMB_BANDWIDTH {
+            0.0
+        } else {
+            self.data[Self::idx(i, j)]
+        }
+    }
+
+    /// Add the lower triangle of the symmetric block `a`, whose row/column `r` is DOF
+    /// `first + r`, symmetrised as `(a_rs + a_sr) / 2` (as the dense assembly does).
+    fn add_block<const D: usize>(&mut self, first: usize, a: &SMatrix<f64, D, D>) {
+        for r in 0..D {
+            for s in 0..=r {
+                self.data[Self::idx(first + r, first + s)] += 0.5 * (a[(r, s)] + a[(s, r)]);
+            }
+        }
+    }
+
+    fn add_diagonal(&mut self, first: usize, count: usize, value: f64) {
+        for r in first..first + count {
+            self.data[Self::idx(r, r)] += value;
+        }
+    }
+
+    /// `y += A x`.
+    fn mul_add(&self, x: &[f64], y: &mut [f64]) {
+        for i in 0..self.n {
+            let row = &self.data[i * Self::W..(i + 1) * Self::W];
+            let j0 = i.saturating_sub(LIMB_BANDWIDTH);
+            let mut acc = row[LIMB_BANDWIDTH] * x[i];
+            for j in j0..i {
+                let a = row[LIMB_BANDWIDTH + j - i];
+                acc += a * x[j];
+                y[j] += a * x[i];
+            }
+            y[i] += acc;
+        }
+    }
+
+    /// In-place Cholesky factorisation A = L L^T (L in the same band). `Err(row)` at the
+    /// first non-positive pivot.
+    fn cholesky_in_place(&mut self) -> Result<(), usize> {
+        let w = Self::W;
+        for i in 0..self.n {
+            let j0 = i.saturating_sub(LIMB_BANDWIDTH);
+            for j in j0..=i {
+                let k0 = j0.max(j.saturating_sub(LIMB_BANDWIDTH));
+                let mut s = self.data[Self::idx(i, j)];
+                let (ri, rj) = (i * w + LIMB_BANDWIDTH - i, j * w + LIMB_BANDWIDTH - j);
+                for k in k0..j {
+                    s -= self.data[ri + k] * self.data[rj + k];
+                }
+                if j == i {
+                    if s.is_nan() || s <= 0.0 {
+                        return Err(i);
+                    }
+                    self.data[Self::idx(i, i)] = s.sqrt();
+                } else {
+                    self.data[Self::idx(i, j)] = s / self.data[Self::idx(j, j)];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve L y = b in place (forward substitution with the factor).
+    fn forward(&self, b: &mut [f64]) {
+        for i in 0..self.n {
+            let j0 = i.saturating_sub(LIMB_BANDWIDTH);
+            let row = i * Self::W + LIMB_BANDWIDTH - i;
+            let mut s = b[i];
+            for k in j0..i {
+                s -= self.data[row + k] * b[k];
+            }
+            b[i] = s / self.data[row + i];
+        }
+    }
+
+    /// Solve L^T x = y in place (back substitution with the factor).
+    fn backward(&self, y: &mut [f64]) {
+        for i in (0..self.n).rev() {
+            let row = i * Self::W + LIMB_BANDWIDTH - i;
+            let xi = y[i] / self.data[row + i];
+            y[i] = xi;
+            for k in i.saturating_sub(LIMB_BANDWIDTH)..i {
+                y[k] -= self.data[row + k] * xi;
+            }
+        }
+    }
+}
+
+/// K and M of the model at one pose in block-arrow form (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockArrow {
+    dofs: DofMap,
+    /// Limb stiffness blocks K_ii, banded.
+    pub limb_stiffness: [Band; 3],
+    /// Limb mass blocks M_ii, banded.
+    pub limb_mass: [Band; 3],
+    /// K_ip restricted to its non-zero rows: node A_i's translations (limb DOFs 0..3) against
+    /// the platform's 6 DOFs.
+    pub coupling: [SMatrix<f64, 3, 6>; 3],
+    /// K_pp: the platform's stiffness, all from the S joints.
+    pub platform_stiffness: Matrix6<f64>,
+    /// M_pp: the platform's mass and inertia.
+    pub platform_mass: Matrix6<f64>,
+}
+
+impl BlockArrow {
+    /// Empty blocks for `elements_per_limb` elements.
+    pub fn new(elements_per_limb: usize) -> Self {
+        let dofs = DofMap { elements_per_limb };
+        let band = || Band::zeros(dofs.limb_len());
+        Self {
+            dofs,
+            limb_stiffness: std::array::from_fn(|_| band()),
+            limb_mass: std::array::from_fn(|_| band()),
+            coupling: [SMatrix::zeros(); 3],
+            platform_stiffness: Matrix6::zeros(),
+            platform_mass: Matrix6::zeros(),
+        }
+    }
+
+    /// The DOF numbering.
+    pub fn dofs(&self) -> DofMap {
+        self.dofs
+    }
+
+    fn reset(&mut self, elements_per_limb: usize) {
+        self.dofs = DofMap { elements_per_limb };
+        let len = self.dofs.limb_len();
+        for b in self.limb_stiffness.iter_mut().chain(self.limb_mass.iter_mut()) {
+            b.resize_zeroed(len);
+        }
+        self.coupling = [SMatrix::zeros(); 3];
+        self.platform_stiffness = Matrix6::zeros();
+        self.platform_mass = Matrix6::zeros();
+    }
+
+    /// The global K and M, dense, in the order of [`crate::assembly`].
+    pub fn to_dense(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = self.dofs.len();
+        let (limb, p) = (self.dofs.limb_len(), self.dofs.platform());
+        let mut k = DMatrix::zeros(n, n);
+        let mut m = DMatrix::zeros(n, n);
+        for l in 0..3 {
+            let o = l * limb;
+            for i in 0..limb {
+                for j in 0..limb {
+                    k[(o + i, o + j)] = self.limb_stiffness[l].get(i, j);
+                    m[(o + i, o + j)] = self.limb_mass[l].get(i, j);
+                }
+            }
+            for r in 0..3 {
+                for c in 0..6 {
+                    k[(o + r, p + c)] = self.coupling[l][(r, c)];
+                    k[(p + c, o + r)] = self.coupling[l][(r, c)];
+                }
+            }
+        }
+        for r in 0..6 {
+            for c in 0..6 {
+                k[(p + r, p + c)] = self.platform_stiffness[(r, c)];
+                m[(p + r, p + c)] = self.platform_mass[(r, c)];
+            }
+        }
+        (k, m)
+    }
+
+    /// `(K x, M x)` into `kx`, `mx` (global order).
+    #[cfg(test)]
+    fn mul(&self, x: &[f64], kx: &mut [f64], mx: &mut [f64]) {
+        kx.fill(0.0);
+        mx.fill(0.0);
+        let (limb, p) = (self.dofs.limb_len(), self.dofs.platform());
+        for l in 0..3 {
+            let r = l * limb..(l + 1) * limb;
+            self.limb_stiffness[l].mul_add(&x[r.clone()], &mut kx[r.clone()]);
+            self.limb_mass[l].mul_add(&x[r.clone()], &mut mx[r]);
+            let c = &self.coupling[l];
+            for a in 0..3 {
+                for b in 0..6 {
+                    kx[l * limb + a] += c[(a, b)] * x[p + b];
+                    kx[p + b] += c[(a, b)] * x[l * limb + a];
+                }
+            }
+        }
+        for a in 0..6 {
+            for b in 0..6 {
+                kx[p + a] += self.platform_stiffness[(a, b)] * x[p + b];
+                mx[p + a] += self.platform_mass[(a, b)] * x[p + b];
+            }
+        }
+    }
+
+    /// `M x` into `mx`.
+    fn mul_mass(&self, x: &[f64], mx: &mut [f64]) {
+        mx.fill(0.0);
+        let (limb, p) = (self.dofs.limb_len(), self.dofs.platform());
+        for l in 0..3 {
+            let r = l * limb..(l + 1) * limb;
+            self.limb_mass[l].mul_add(&x[r.clone()], &mut mx[r]);
+        }
+        for a in 0..6 {
+            for b in 0..6 {
+                mx[p + a] += self.platform_mass[(a, b)] * x[p + b];
+            }
+        }
+    }
+}
+
+/// Assemble K and M at `pose` into `out` (reusing its storage); the same matrices as
+/// [`crate::assembly::assemble`], in block form. Returns the inverse position.
+pub fn assemble_into(
+    params: &A3Params,
+    pose: &Pose,
+    out: &mut BlockArrow,
+) -> Result<PoseGeometry, ModelError> {
+    let n = params.mesh.elements_per_limb;
+    if n < 2 {
+        return Err(ModelError::InvalidParameter {
+            name: "mesh.elements_per_limb",
+            value: n as f64,
+            allowed: "at least 2, so that A_i, B_i and C_i are distinct nodes",
+        });
+    }
+    let geometry = kinematics::inverse_position(&params.geometry, pose)?;
+    out.reset(n);
+    let section = limb_beam_section(params);
+    let k_s = params.s_joint.series_n_per_m();
+    let k_r1 = params.r_joint.translational_n_per_m;
+    let k_r2 = params.r_joint.effective_rotational_nm_per_rad();
+    let length = params.geometry.limb_length_m;
+    let m = &params.masses;
+
+    for (limb, lp) in geometry.limbs.iter().enumerate() {
+        let mesh = limb_mesh(n, length, lp.d_m, &lp.a, &lp.s());
+        let e1 = -lp.s();
+        let e2 = lp.x_axis();
+        let lambda =
+            Matrix3::from_rows(&[e1.transpose(), e2.transpose(), e1.cross(&e2).transpose()]);
+        // Elements of one segment (A..B or B..C) share their length: transform each once.
+        let mut cached: Option<(f64, Matrix12, Matrix12)> = None;
+        for e in 0..n {
+            let l = mesh.node_arc_m[e + 1] - mesh.node_arc_m[e];
+            let (kg, mg) = match &cached {
+                Some((lc, kg, mg)) if *lc == l => (*kg, *mg),
+                _ => {
+                    let (k_local, m_local) = beam::local_matrices(&section, l);
+                    let kg = beam::to_global(&k_local, &lambda);
+                    let mg = beam::to_global(&m_local, &lambda);
+                    cached = Some((l, kg, mg));
+                    (kg, mg)
+                }
+            };
+            out.limb_stiffness[limb].add_block(6 * e, &kg);
+            out.limb_mass[limb].add_block(6 * e, &mg);
+        }
+        for (node, mass) in [(0, m.ms_kg), (mesh.b(), m.mr_kg), (mesh.c(), m.mc_kg)] {
+            out.limb_mass[limb].add_diagonal(6 * node, 3, mass);
+        }
+        // S joint: the 9 x 9 block over (node A_i translations, platform).
+        let ks = joints::s_joint_stiffness(&lp.frame, &k_s, &lp.r);
+        let ks = (ks + ks.transpose()) * 0.5;
+        out.limb_stiffness[limb].add_block(0, &ks.fixed_view::<3, 3>(0, 0).into_owned());
+        out.coupling[limb] = ks.fixed_view::<3, 6>(0, 3).into_owned();
+        out.platform_stiffness += ks.fixed_view::<6, 6>(3, 3);
+        // R joint: node B_i to the ground.
+        let kr = joints::r_joint_stiffness(&lp.frame, &k_r1, &k_r2);
+        out.limb_stiffness[limb].add_block(6 * mesh.b(), &kr);
+    }
+    let mp = platform::platform_mass(&params.platform, &geometry.rotation);
+    out.platform_mass = (mp + mp.transpose()) * 0.5;
+    Ok(geometry)
+}
+
+/// K = L L^T by block elimination: the limbs' banded factors, `W_i = L_i^-1 K_ip` and the
+/// Cholesky factor of the Schur complement on the platform DOFs.
+#[derive(Debug, Clone)]
+struct Factor {
+    limbs: [Band; 3],
+    w: [DMatrix<f64>; 3],
+    schur: nalgebra::Cholesky<f64, nalgebra::Const<6>>,
+}
+
+impl Factor {
+    fn new(a: &BlockArrow) -> Result<Self, ModelError> {
+        let limb = a.dofs.limb_len();
+        let not_pd = |dof| ModelError::NotPositiveDefinite {
+            matrix: "stiffness",
+            dof,
+        };
+        let mut limbs = a.limb_stiffness.clone();
+        let mut w: [DMatrix<f64>; 3] = std::array::from_fn(|_| DMatrix::zeros(limb, 6));
+        let mut schur = a.platform_stiffness;
+        for l in 0..3 {
+            limbs[l].cholesky_in_place().map_err(|r| not_pd(l * limb + r))?;
+            for c in 0..6 {
+                let mut col = w[l].column_mut(c);
+                let col = col.as_mut_slice();
+                col[..3].copy_from_slice(a.coupling[l].column(c).as_slice());
+                limbs[l].forward(col);
+            }
+            schur -= w[l].transpose() * &w[l];
+        }
+        let schur = nalgebra::Cholesky::new(schur).ok_or(not_pd(a.dofs.platform()))?;
+        Ok(Self { limbs, w, schur })
+    }
+
+    /// x = K^-1 b, in place.
+    fn solve_in_place(&self, b: &mut [f64]) {
+        let limb = self.limbs[0].len();
+        let p = 3 * limb;
+        let mut rhs = nalgebra::Vector6::from_column_slice(&b[p..p + 6]);
+        for l in 0..3 {
+            let bl = &mut b[l * limb..(l + 1) * limb];
+            self.limbs[l].forward(bl);
+            rhs -= self.w[l].tr_mul(&DVector::from_column_slice(bl)).fixed_rows::<6>(0);
+        }
+        let xp = self.schur.solve(&rhs);
+        b[p..p + 6].copy_from_slice(xp.as_slice());
+        for l in 0..3 {
+            let bl = &mut b[l * limb..(l + 1) * limb];
+            let wx = &self.w[l] * xp;
+            for (v, d) in bl.iter_mut().zip(wx.iter()) {
+                *v -= d;
+            }
+            self.limbs[l].backward(bl);
+        }
+    }
+}
+
+/// Settings of the block Krylov eigensolver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KrylovParams {
+    /// Vectors per block: at least one more than the modes asked for, so that a degenerate
+    /// pair among them is found as a pair. `0` means `modes + 2`.
+    pub block: usize,
+    /// Largest subspace before giving up ([`ModelError::EigenNoConvergence`]).
+    pub max_dimension: usize,
+    /// Convergence: `|K^-1 M x - mu x|_M <= tolerance mu` for every M-unit mode x asked for,
+    /// mu = 1 / omega^2 (the residual of the operator the Krylov space is built from). 1e-10 gives eigenvalues to
+    /// rounding (their error goes as the residual squared over the gap to the rest of the
+    /// spectrum) and shapes to about 1e-10 over the relative gap.
+    pub tolerance: f64,
+}
+
+impl Default for KrylovParams {
+    fn default() -> Self {
+        Self {
+            block: 0,
+            max_dimension: 96,
+            tolerance: 1e-10,
+        }
+    }
+}
+
+/// The lowest modes from the structured solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LowestModes {
+    /// omega_j^2, ascending, (rad/s)^2.
+    pub eigenvalues: Vec<f64>,
+    /// f_j, Hz.
+    pub frequencies_hz: Vec<f64>,
+    /// M-orthonormal shapes as columns, global DOF order, sign as in [`crate::modal`].
+    pub shapes: DMatrix<f64>,
+    /// Dimension of the Krylov space used.
+    pub dimension: usize,
+}
+
+/// Reusable storage for [`lowest_modes`]: allocate once per thread, solve many poses.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    /// The assembled blocks of the last pose.
+    pub blocks: BlockArrow,
+    q: DMatrix<f64>,
+    z: DMatrix<f64>,
+    mq: DMatrix<f64>,
+}
+
+impl Workspace {
+    /// Storage for `elements_per_limb` elements.
+    pub fn new(elements_per_limb: usize) -> Self {
+        Self {
+            blocks: BlockArrow::new(elements_per_limb),
+            q: DMatrix::zeros(0, 0),
+            z: DMatrix::zeros(0, 0),
+            mq: DMatrix::zeros(0, 0),
+        }
+    }
+}
+
+/// A fixed, pose-independent start block: entries of a xorshift sequence in [-1, 1), so no
+/// start vector is orthogonal to a mode by the mechanism's symmetry.
+fn start_vector(n: usize, column: usize, out: &mut [f64]) {
+    let mut s: u64 = 0x9E37_79B9_7F4A_7C15 ^ (column as u64 + 1).wrapping_mul(0xD1B5_4A32_D192_ED03);
+    for v in out.iter_mut().take(n) {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        *v = (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0;
+    }
+}
+
+/// Assemble at `pose` and find the `modes` lowest modes with the structured solver.
+pub fn lowest_modes(
+    params: &A3Params,
+    pose: &Pose,
+    modes: usize,
+    settings: &KrylovParams,
+    ws: &mut Workspace,
+) -> Result<LowestModes, ModelError> {
+    assemble_into(params, pose, &mut ws.blocks)?;
+    solve_lowest(modes, settings, ws)
+}
+
+/// The `modes` lowest modes of the blocks in `ws` (after [`assemble_into`]).
+///
+/// Block Krylov of `A = K^-1 M` in the M inner product: Q M-orthonormal, `Z = A Q`, and the
+/// Rayleigh-Ritz matrix `T = Q^T M A Q = (M Q)^T Z`, whose largest eigenvalues mu are
+/// 1 / omega^2 of the lowest modes. Projecting A rather than K keeps the lowest modes at the
+/// top of the projected spectrum, where rounding is relative to them: projecting K instead
+/// carries a floor of eps omega_max^2 / omega_1^2 (2e-10 measured at n = 20).
+pub fn solve_lowest(
+    modes: usize,
+    settings: &KrylovParams,
+    ws: &mut Workspace,
+) -> Result<LowestModes, ModelError> {
+    let a = &ws.blocks;
+    let n = a.dofs.len();
+    let modes = modes.clamp(1, n);
+    let block = if settings.block == 0 {
+        modes + 2
+    } else {
+        settings.block.max(modes + 1)
+    }
+    .min(n);
+    let max_dim = settings.max_dimension.clamp(block, n);
+    let factor = Factor::new(a)?;
+
+    let (q, z, mq) = (&mut ws.q, &mut ws.z, &mut ws.mq);
+    if q.shape() != (n, max_dim) {
+        *q = DMatrix::zeros(n, max_dim);
+        *z = DMatrix::zeros(n, max_dim);
+        *mq = DMatrix::zeros(n, max_dim);
+    }
+    let mut dim = 0;
+    let mut w = vec![0.0; n];
+    let mut mw = vec![0.0; n];
+    // Candidates of the next block: the start block, then A applied to the last block.
+    let mut pending: Vec<Vec<f64>> = (0..block)
+        .map(|c| {
+            let mut v = vec![0.0; n];
+            start_vector(n, c, &mut v);
+            v
+        })
+        .collect();
+    loop {
+        let block_start = dim;
+        for cand in pending.iter() {
+            if dim == max_dim {
+                break;
+            }
+            w.copy_from_slice(cand);
+            a.mul_mass(&w, &mut mw);
+            let norm0 = dot(&w, &mw).max(0.0).sqrt();
+            // Classical Gram-Schmidt against every vector so far, twice (CGS2): orthogonal to
+            // rounding in the M inner product.
+            for _ in 0..2 {
+                for j in 0..dim {
+                    let c = dot(mq.column(j).as_slice(), &w);
+                    for (wi, qi) in w.iter_mut().zip(q.column(j).iter()) {
+                        *wi -= c * qi;
+                    }
+                }
+                a.mul_mass(&w, &mut mw);
+            }
+            let norm = dot(&w, &mw).max(0.0).sqrt();
+            // A candidate with (nearly) no direction left outside the space is dropped.
+            if norm.is_nan() || norm <= 1e-10 * norm0 {
+                continue;
+            }
+            for (v, mv) in w.iter_mut().zip(mw.iter_mut()) {
+                *v /= norm;
+                *mv /= norm;
+            }
+            q.column_mut(dim).copy_from_slice(&w);
+            mq.column_mut(dim).copy_from_slice(&mw);
+            let mut zc = mw.clone();
+            factor.solve_in_place(&mut zc);
+            z.column_mut(dim).copy_from_slice(&zc);
+            dim += 1;
+        }
+        if dim == block_start {
+            return Err(ModelError::EigenNoConvergence);
+        }
+
+        if dim > modes {
+            let t = mq.columns(0, dim).tr_mul(&z.columns(0, dim));
+            let t = (&t + t.transpose()) * 0.5;
+            let eig = SymmetricEigen::new(t);
+            let mut order: Vec<usize> = (0..dim).collect();
+            // Largest mu first: the lowest frequencies.
+            order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+            // Residual of the M-unit Ritz pair (mu, x): |A x - mu x|_M / mu.
+            let converged = order.iter().take(modes).all(|&j| {
+                let y = eig.eigenvectors.column(j);
+                let mu = eig.eigenvalues[j];
+                let r = z.columns(0, dim) * y - (q.columns(0, dim) * y) * mu;
+                a.mul_mass(r.as_slice(), &mut mw);
+                let rn = dot(r.as_slice(), &mw).max(0.0).sqrt();
+                mu > 0.0 && rn <= settings.tolerance * mu
+            });
+            if converged {
+                let mut shapes = DMatrix::zeros(n, modes);
+                let mut eigenvalues = Vec::with_capacity(modes);
+                for (c, &j) in order.iter().take(modes).enumerate() {
+                    let x = q.columns(0, dim) * eig.eigenvectors.column(j);
+                    let pivot = (0..n)
+                        .max_by(|&p, &r| x[p].abs().total_cmp(&x[r].abs()))
+                        .unwrap_or(0);
+                    let sign = x[pivot].signum();
+                    shapes.set_column(c, &(x * sign));
+                    eigenvalues.push(1.0 / eig.eigenvalues[j]);
+                }
+                let frequencies_hz = eigenvalues
+                    .iter()
+                    .map(|w2| w2.sqrt() / (2.0 * std::f64::consts::PI))
+                    .collect();
+                return Ok(LowestModes {
+                    eigenvalues,
+                    frequencies_hz,
+                    shapes,
+                    dimension: dim,
+                });
+            }
+        }
+        if dim == max_dim {
+            return Err(ModelError::EigenNoConvergence);
+        }
+        // Next block: A applied to the last block, already in Z.
+        pending.truncate(dim - block_start);
+        for (cand, j) in pending.iter_mut().zip(block_start..dim) {
+            cand.copy_from_slice(z.column(j).as_slice());
+        }
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assembly::assemble;
+
+    /// The block elimination solves K x = b to rounding: the residual relative to |K| |x| is
+    /// a few eps times the condition-free growth of a Cholesky solve (1e-13 is loose for
+    /// 204 unknowns, tight against any mistake in the elimination, which shows at O(1)).
+    #[test]
+    fn block_solve_matches_the_dense_stiffness() {
+        let params = A3Params::prototype();
+        let mut blocks = BlockArrow::new(params.mesh.elements_per_limb);
+        assemble_into(&params, &Pose::from_deg_mm(30.0, 35.0, 775.0), &mut blocks).unwrap();
+        let (k, _) = blocks.to_dense();
+        let factor = Factor::new(&blocks).unwrap();
+        let n = k.nrows();
+        let mut b = vec![0.0; n];
+        start_vector(n, 3, &mut b);
+        let mut x = b.clone();
+        factor.solve_in_place(&mut x);
+        let x = DVector::from_vec(x);
+        let r = &k * &x - DVector::from_vec(b);
+        assert!(r.norm() <= 1e-13 * k.norm() * x.norm(), "residual {}", r.norm());
+    }
+
+    /// A band with a negative pivot is refused, naming the row.
+    #[test]
+    fn band_cholesky_refuses_an_indefinite_matrix() {
+        let mut band = Band::zeros(4);
+        for i in 0..4 {
+            band.data[Band::idx(i, i)] = 1.0;
+        }
+        band.data[Band::idx(2, 1)] = 2.0;
+        assert_eq!(band.cholesky_in_place(), Err(2));
+    }
+
+    #[test]
+    fn products_match_the_dense_matrices() {
+        let params = A3Params::prototype();
+        let mut blocks = BlockArrow::new(params.mesh.elements_per_limb);
+        assemble_into(&params, &Pose::from_deg_mm(75.0, 20.0, 700.0), &mut blocks).unwrap();
+        let (k, m) = blocks.to_dense();
+        let reference = assemble(&params, &Pose::from_deg_mm(75.0, 20.0, 700.0)).unwrap();
+        // Same element matrices summed in another order: rounding only.
+        assert!((&k - &reference.stiffness).amax() <= 1e-13 * reference.stiffness.amax());
+        assert!((&m - &reference.mass).amax() <= 1e-13 * reference.mass.amax());
+        let n = k.nrows();
+        let mut x = vec![0.0; n];
+        start_vector(n, 1, &mut x);
+        let (mut kx, mut mx) = (vec![0.0; n], vec![0.0; n]);
+        blocks.mul(&x, &mut kx, &mut mx);
+        let xv = DVector::from_vec(x);
+        let (dk, dm) = (&k * &xv, &m * &xv);
+        assert!((DVector::from_vec(kx) - &dk).norm() <= 1e-13 * dk.norm());
+        assert!((DVector::from_vec(mx) - &dm).norm() <= 1e-13 * dm.norm());
+    }
+}

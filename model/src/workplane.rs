@@ -1,0 +1,157 @@
+//! Frequencies over the work plane (the paper's Fig. 8) and their minimum (Figs. 9 to 11).
+//!
+//! The plane z = H is sampled on an N x N grid of plot coordinates (theta_x, theta_y) =
+//! theta (cos psi, sin psi) over [-theta_max, theta_max]^2, keeping the points with
+//! theta <= theta_max: the paper's disc. Each point is solved independently by the
+//! structured solver ([`crate::structured`]), in parallel on the current rayon pool, with one
+//! [`Workspace`] per worker so nothing is allocated per pose beyond the results.
+
+use rayon::prelude::*;
+
+use crate::{
+    ModelError,
+    kinematics::Pose,
+    params::A3Params,
+    structured::{KrylovParams, Workspace, lowest_modes},
+};
+
+/// A work-plane grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    /// Height of the plane, m.
+    pub z_m: f64,
+    /// Largest tilt, rad.
+    pub theta_max_rad: f64,
+    /// Points per side, N >= 2 (odd N puts a point on theta = 0).
+    pub points_per_side: usize,
+}
+
+/// One grid point inside the disc.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridPoint {
+    /// Column and row in the N x N grid (theta_x, theta_y ascending).
+    pub index: (usize, usize),
+    /// Plot coordinates, rad.
+    pub theta_x_rad: f64,
+    /// Plot coordinates, rad.
+    pub theta_y_rad: f64,
+    /// The pose: psi = atan2(theta_y, theta_x) (0 at the centre), theta = |(theta_x, theta_y)|.
+    pub pose: Pose,
+}
+
+impl Grid {
+    /// The points with theta <= theta_max, row by row (theta_y, then theta_x, ascending).
+    ///
+    /// A point counts as inside when theta <= theta_max (1 + 1e-12): grid points that lie
+    /// on the circle in exact arithmetic (theta_x = theta_max, theta_y = 0) must not be lost
+    /// to the rounding of the grid coordinates.
+    pub fn points(&self) -> Result<Vec<GridPoint>, ModelError> {
+        let n = self.points_per_side;
+        if n < 2 {
+            return Err(ModelError::InvalidParameter {
+                name: "grid.points_per_side",
+                value: n as f64,
+                allowed: "at least 2",
+            });
+        }
+        if !(self.theta_max_rad.is_finite() && self.theta_max_rad > 0.0) {
+            return Err(ModelError::InvalidParameter {
+                name: "grid.theta_max_rad",
+                value: self.theta_max_rad,
+                allowed: "a positive, finite angle",
+            });
+        }
+        let t = self.theta_max_rad;
+        let coordinate = |i: usize| -t + 2.0 * t * i as f64 / (n - 1) as f64;
+        let mut out = Vec::new();
+        for iy in 0..n {
+            for ix in 0..n {
+                let (tx, ty) = (coordinate(ix), coordinate(iy));
+                let theta = tx.hypot(ty);
+                if theta <= t * (1.0 + 1e-12) {
+                    let psi = if theta == 0.0 { 0.0 } else { ty.atan2(tx) };
+                    out.push(GridPoint {
+                        index: (ix, iy),
+                        theta_x_rad: tx,
+                        theta_y_rad: ty,
+                        pose: Pose {
+                            psi_rad: psi,
+                            theta_rad: theta.min(t),
+                            z_m: self.z_m,
+                        },
+                    });
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The lowest `modes` frequencies at every point, Hz, in the order of `points`. Runs on the
+/// current rayon pool (wrap the call in `ThreadPool::install` to choose the threads);
+/// `progress` is called once per finished point, from any worker.
+///
+/// The first error (an unreachable pose, a matrix that is not positive definite) stops the
+/// map and is returned with the point it happened at.
+pub fn frequencies(
+    params: &A3Params,
+    points: &[GridPoint],
+    modes: usize,
+    settings: &KrylovParams,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Vec<f64>>, (GridPoint, ModelError)> {
+    points
+        .par_iter()
+        .map_init(
+            || Workspace::new(params.mesh.elements_per_limb),
+            |ws, point| {
+                let result = lowest_modes(params, &point.pose, modes, settings, ws)
+                    .map(|m| m.frequencies_hz)
+                    .map_err(|e| (*point, e));
+                progress();
+                result
+            },
+        )
+        .collect()
+}
+
+/// Where a mode's frequency is smallest and largest over a map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extremes {
+    /// Smallest frequency, Hz, and its point's index in the map.
+    pub min: (f64, usize),
+    /// Largest frequency, Hz, and its point's index in the map.
+    pub max: (f64, usize),
+}
+
+/// Minimum and maximum of mode `mode` over the map, over the points `include` accepts.
+/// `None` when no point is included.
+pub fn extremes(
+    frequencies_hz: &[Vec<f64>],
+    mode: usize,
+    include: impl Fn(usize) -> bool,
+) -> Option<Extremes> {
+    let mut best: Option<Extremes> = None;
+    for (i, f) in frequencies_hz.iter().enumerate() {
+        if !include(i) {
+            continue;
+        }
+        let v = f[mode];
+        best = Some(match best {
+            None => Extremes {
+                min: (v, i),
+                max: (v, i),
+            },
+            Some(mut e) => {
+                if v < e.min.0 {
+                    e.min = (v, i);
+                }
+                if v > e.max.0 {
+                    e.max = (v, i);
+                }
+                e
+            }
+        });
+    }
+    best
+}

@@ -1,0 +1,117 @@
+//! The structured path (block-arrow assembly, block elimination, block Krylov) against the
+//! dense reference (`assemble` + the full eigen-solution of `modal::solve`).
+
+use covalid_model::{
+    A3Params, BeamTheory, ModalParams, Pose, assemble, modal,
+    structured::{BlockArrow, KrylovParams, Workspace, assemble_into, lowest_modes},
+};
+
+fn variants() -> Vec<(&'static str, A3Params)> {
+    let proto = A3Params::prototype();
+    let mut free = proto;
+    free.r_joint.free_about_revolute_axis = true;
+    let mut timo = proto;
+    timo.mesh.beam_theory = BeamTheory::Timoshenko {
+        shear_coefficient_x: 0.45,
+        shear_coefficient_y: 0.5,
+    };
+    timo.masses.mc_kg = 25.0;
+    let mut fine = proto;
+    fine.mesh.elements_per_limb = 20;
+    let mut coarse = proto;
+    coarse.mesh.elements_per_limb = 3;
+    vec![
+        ("prototype", proto),
+        ("free R axis", free),
+        ("timoshenko + motor", timo),
+        ("n = 20", fine),
+        ("n = 3", coarse),
+    ]
+}
+
+fn poses() -> Vec<Pose> {
+    vec![
+        Pose::from_deg_mm(0.0, 0.0, 775.0),
+        Pose::from_deg_mm(0.0, 40.0, 775.0),
+        Pose::from_deg_mm(37.0, 23.0, 775.0),
+        Pose::from_deg_mm(-100.0, 40.0, 650.0),
+        Pose::from_deg_mm(200.0, 5.0, 900.0),
+    ]
+}
+
+/// The block-arrow assembly is the dense assembly: the same element matrices, summed in
+/// another order, so they agree to rounding (1e-13 of the largest entry; a wrong block or
+/// sign shows at O(1)).
+#[test]
+fn block_assembly_equals_the_dense_assembly() {
+    for (name, params) in variants() {
+        let mut blocks = BlockArrow::new(params.mesh.elements_per_limb);
+        for pose in poses() {
+            assemble_into(&params, &pose, &mut blocks).unwrap();
+            let (k, m) = blocks.to_dense();
+            let reference = assemble(&params, &pose).unwrap();
+            let dk = (&k - &reference.stiffness).amax() / reference.stiffness.amax();
+            let dm = (&m - &reference.mass).amax() / reference.mass.amax();
+            assert!(dk <= 1e-13 && dm <= 1e-13, "{name} {pose:?}: dK {dk:e}, dM {dm:e}");
+        }
+    }
+}
+
+/// The structured eigensolver finds the same lowest modes as the dense full solution: the
+/// frequencies to 1e-10 relative (both solvers are accurate to about 1e-13 here; 1e-10
+/// leaves room for the dense path's rounding over a spectrum spanning 1e9, and a missed or
+/// spurious mode shows at 1e-2 or more), the shapes spanning the same space (for a degenerate
+/// pair only the pair's span is defined).
+#[test]
+fn lowest_modes_match_the_dense_solution() {
+    for (name, params) in variants() {
+        let mut ws = Workspace::new(params.mesh.elements_per_limb);
+        for pose in poses() {
+            for k in [1, 2, 4] {
+                let fast = lowest_modes(&params, &pose, k, &KrylovParams::default(), &mut ws)
+                    .unwrap_or_else(|e| panic!("{name} {pose:?} K={k}: {e}"));
+                let a = assemble(&params, &pose).unwrap();
+                let dense = modal::solve(&a.stiffness, &a.mass, &ModalParams { modes: k + 1 })
+                    .unwrap();
+                for j in 0..k {
+                    let (f, g) = (fast.frequencies_hz[j], dense.frequencies_hz[j]);
+                    assert!(
+                        ((f - g) / g).abs() <= 1e-10,
+                        "{name} {pose:?} K={k} mode {}: {f} vs {g}",
+                        j + 1
+                    );
+                }
+                // Shapes: M-orthonormal, and each inside the span of the dense modes within
+                // 1e-6 relative in frequency of it (its cluster).
+                let m = &a.mass;
+                for j in 0..k {
+                    let x = fast.shapes.column(j);
+                    let eta = (x.transpose() * m * x)[0];
+                    assert!((eta - 1.0).abs() <= 1e-9, "{name}: modal mass {eta}");
+                    let fj = fast.frequencies_hz[j];
+                    let projection: f64 = (0..k + 1)
+                        .filter(|&i| (dense.frequencies_hz[i] - fj).abs() <= 1e-6 * fj)
+                        .map(|i| (dense.shapes.column(i).transpose() * m * x)[0].powi(2))
+                        .sum();
+                    // 1 - |P x|^2 is the squared sine of the angle to the cluster's span:
+                    // 1e-8 means an angle under 1e-4 rad; a wrong mode gives O(1).
+                    assert!(
+                        1.0 - projection <= 1e-8,
+                        "{name} {pose:?} mode {}: projection {projection}",
+                        j + 1
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// An unreachable pose is refused as the dense assembly refuses it.
+#[test]
+fn unreachable_pose_is_refused() {
+    let params = A3Params::prototype();
+    let mut ws = Workspace::new(params.mesh.elements_per_limb);
+    let pose = Pose::from_deg_mm(0.0, 0.0, 1300.0);
+    let fast = lowest_modes(&params, &pose, 2, &KrylovParams::default(), &mut ws).unwrap_err();
+    assert_eq!(fast, assemble(&params, &pose).unwrap_err());
+}
