@@ -113,14 +113,16 @@ impl Band {
 
     /// `y += A x`.
     fn mul_add(&self, x: &[f64], y: &mut [f64]) {
+        let w = Self::W;
         for i in 0..self.n {
-            let row = &self.data[i * Self::W..(i + 1) * Self::W];
             let j0 = i.saturating_sub(LIMB_BANDWIDTH);
-            let mut acc = row[LIMB_BANDWIDTH] * x[i];
-            for j in j0..i {
-                let a = row[LIMB_BANDWIDTH + j - i];
-                acc += a * x[j];
-                y[j] += a * x[i];
+            let row = &self.data[i * w + LIMB_BANDWIDTH - (i - j0)..(i + 1) * w];
+            let (off, diag) = row.split_at(i - j0);
+            let xi = x[i];
+            let mut acc = diag[0] * xi;
+            for ((a, xj), yj) in off.iter().zip(&x[j0..i]).zip(&mut y[j0..i]) {
+                acc += a * xj;
+                *yj += a * xi;
             }
             y[i] += acc;
         }
@@ -154,25 +156,28 @@ impl Band {
 
     /// Solve L y = b in place (forward substitution with the factor).
     fn forward(&self, b: &mut [f64]) {
+        let w = Self::W;
         for i in 0..self.n {
             let j0 = i.saturating_sub(LIMB_BANDWIDTH);
-            let row = i * Self::W + LIMB_BANDWIDTH - i;
-            let mut s = b[i];
-            for k in j0..i {
-                s -= self.data[row + k] * b[k];
-            }
-            b[i] = s / self.data[row + i];
+            let row = &self.data[i * w + LIMB_BANDWIDTH - (i - j0)..(i + 1) * w];
+            let (off, diag) = row.split_at(i - j0);
+            let (done, rest) = b.split_at_mut(i);
+            let s = off.iter().zip(&done[j0..]).fold(rest[0], |s, (a, y)| s - a * y);
+            rest[0] = s / diag[0];
         }
     }
 
     /// Solve L^T x = y in place (back substitution with the factor).
     fn backward(&self, y: &mut [f64]) {
+        let w = Self::W;
         for i in (0..self.n).rev() {
-            let row = i * Self::W + LIMB_BANDWIDTH - i;
-            let xi = y[i] / self.data[row + i];
+            let j0 = i.saturating_sub(LIMB_BANDWIDTH);
+            let row = &self.data[i * w + LIMB_BANDWIDTH - (i - j0)..(i + 1) * w];
+            let (off, diag) = row.split_at(i - j0);
+            let xi = y[i] / diag[0];
             y[i] = xi;
-            for k in i.saturating_sub(LIMB_BANDWIDTH)..i {
-                y[k] -= self.data[row + k] * xi;
+            for (yk, a) in y[j0..i].iter_mut().zip(off) {
+                *yk -= a * xi;
             }
         }
     }
@@ -373,15 +378,23 @@ struct Factor {
 }
 
 impl Factor {
-    fn new(a: &BlockArrow) -> Result<Self, ModelError> {
+    /// Factor `K - shift M` (`shift` below the lowest eigenvalue keeps it positive definite).
+    fn new(a: &BlockArrow, shift: f64) -> Result<Self, ModelError> {
         let limb = a.dofs.limb_len();
         let not_pd = |dof| ModelError::NotPositiveDefinite {
             matrix: "stiffness",
             dof,
         };
         let mut limbs = a.limb_stiffness.clone();
+        if shift != 0.0 {
+            for (k, m) in limbs.iter_mut().zip(&a.limb_mass) {
+                for (kv, mv) in k.data.iter_mut().zip(&m.data) {
+                    *kv -= shift * mv;
+                }
+            }
+        }
         let mut w: [DMatrix<f64>; 3] = std::array::from_fn(|_| DMatrix::zeros(limb, 6));
-        let mut schur = a.platform_stiffness;
+        let mut schur = a.platform_stiffness - a.platform_mass * shift;
         for l in 0..3 {
             limbs[l].cholesky_in_place().map_err(|r| not_pd(l * limb + r))?;
             for c in 0..6 {
@@ -432,6 +445,11 @@ pub struct KrylovParams {
     /// rounding (their error goes as the residual squared over the gap to the rest of the
     /// spectrum) and shapes to about 1e-10 over the relative gap.
     pub tolerance: f64,
+    /// Spectral shift sigma, (rad/s)^2: the space is built from (K - sigma M)^-1 M, whose
+    /// largest eigenvalues 1 / (omega^2 - sigma) single out the lowest modes more the closer
+    /// sigma comes to omega_1^2 from below. 0 for none; a shift at or above omega_1^2 makes
+    /// K - sigma M indefinite, found by its Cholesky factorisation, and falls back to 0.
+    pub shift: f64,
 }
 
 impl Default for KrylovParams {
@@ -440,6 +458,7 @@ impl Default for KrylovParams {
             block: 0,
             max_dimension: 96,
             tolerance: 1e-10,
+            shift: 0.0,
         }
     }
 }
@@ -525,7 +544,15 @@ pub fn solve_lowest(
     }
     .min(n);
     let max_dim = settings.max_dimension.clamp(block, n);
-    let factor = Factor::new(a)?;
+    // With a shift, fall back to none when K - shift M is not positive definite (the shift
+    // is then above the lowest eigenvalue); a failure without shift is the model's.
+    let (factor, shift) = match settings.shift {
+        s if s > 0.0 => match Factor::new(a, s) {
+            Ok(f) => (f, s),
+            Err(_) => (Factor::new(a, 0.0)?, 0.0),
+        },
+        _ => (Factor::new(a, 0.0)?, 0.0),
+    };
 
     let (q, z, mq) = (&mut ws.q, &mut ws.z, &mut ws.mq);
     if q.shape() != (n, max_dim) {
@@ -534,7 +561,6 @@ pub fn solve_lowest(
         *mq = DMatrix::zeros(n, max_dim);
     }
     let mut dim = 0;
-    let mut w = vec![0.0; n];
     let mut mw = vec![0.0; n];
     // Candidates of the next block: the start block, then A applied to the last block.
     let mut pending: Vec<Vec<f64>> = (0..block)
@@ -544,36 +570,35 @@ pub fn solve_lowest(
             v
         })
         .collect();
+    let mut previous_ritz: Vec<f64> = Vec::new();
     loop {
         let block_start = dim;
         for cand in pending.iter() {
             if dim == max_dim {
                 break;
             }
-            w.copy_from_slice(cand);
-            a.mul_mass(&w, &mut mw);
-            let norm0 = dot(&w, &mw).max(0.0).sqrt();
+            let mut w = DVector::from_column_slice(cand);
+            a.mul_mass(w.as_slice(), &mut mw);
+            let norm0 = dot(w.as_slice(), &mw).max(0.0).sqrt();
             // Classical Gram-Schmidt against every vector so far, twice (CGS2): orthogonal to
-            // rounding in the M inner product.
-            for _ in 0..2 {
-                for j in 0..dim {
-                    let c = dot(mq.column(j).as_slice(), &w);
-                    for (wi, qi) in w.iter_mut().zip(q.column(j).iter()) {
-                        *wi -= c * qi;
-                    }
+            // rounding in the M inner product. c = (M Q)^T w, w -= Q c.
+            if dim > 0 {
+                for _ in 0..2 {
+                    let c = mq.columns(0, dim).tr_mul(&w);
+                    w.gemv(-1.0, &q.columns(0, dim), &c, 1.0);
                 }
-                a.mul_mass(&w, &mut mw);
+                a.mul_mass(w.as_slice(), &mut mw);
             }
-            let norm = dot(&w, &mw).max(0.0).sqrt();
+            let norm = dot(w.as_slice(), &mw).max(0.0).sqrt();
             // A candidate with (nearly) no direction left outside the space is dropped.
             if norm.is_nan() || norm <= 1e-10 * norm0 {
                 continue;
             }
-            for (v, mv) in w.iter_mut().zip(mw.iter_mut()) {
-                *v /= norm;
+            w /= norm;
+            for mv in mw.iter_mut() {
                 *mv /= norm;
             }
-            q.column_mut(dim).copy_from_slice(&w);
+            q.set_column(dim, &w);
             mq.column_mut(dim).copy_from_slice(&mw);
             let mut zc = mw.clone();
             factor.solve_in_place(&mut zc);
@@ -584,22 +609,33 @@ pub fn solve_lowest(
             return Err(ModelError::EigenNoConvergence);
         }
 
-        if dim > modes {
+        if dim > modes && dim >= 2 * block.min(max_dim) {
             let t = mq.columns(0, dim).tr_mul(&z.columns(0, dim));
             let t = (&t + t.transpose()) * 0.5;
             let eig = SymmetricEigen::new(t);
             let mut order: Vec<usize> = (0..dim).collect();
             // Largest mu first: the lowest frequencies.
             order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+            let ritz: Vec<f64> = order.iter().take(modes).map(|&j| eig.eigenvalues[j]).collect();
+            // The residuals cost a product with M each: look at them only once the Ritz values
+            // have settled to `tolerance` relative between blocks (Ritz values converge as the
+            // residual squared, so the residuals are then near sqrt(tolerance) and falling).
+            let settled = previous_ritz.len() == modes
+                && ritz
+                    .iter()
+                    .zip(&previous_ritz)
+                    .all(|(m, p)| (m - p).abs() <= settings.tolerance * m);
+            previous_ritz = ritz;
             // Residual of the M-unit Ritz pair (mu, x): |A x - mu x|_M / mu.
-            let converged = order.iter().take(modes).all(|&j| {
-                let y = eig.eigenvectors.column(j);
-                let mu = eig.eigenvalues[j];
-                let r = z.columns(0, dim) * y - (q.columns(0, dim) * y) * mu;
-                a.mul_mass(r.as_slice(), &mut mw);
-                let rn = dot(r.as_slice(), &mw).max(0.0).sqrt();
-                mu > 0.0 && rn <= settings.tolerance * mu
-            });
+            let converged = settled
+                && order.iter().take(modes).all(|&j| {
+                    let y = eig.eigenvectors.column(j);
+                    let mu = eig.eigenvalues[j];
+                    let r = z.columns(0, dim) * y - (q.columns(0, dim) * y) * mu;
+                    a.mul_mass(r.as_slice(), &mut mw);
+                    let rn = dot(r.as_slice(), &mw).max(0.0).sqrt();
+                    mu > 0.0 && rn <= settings.tolerance * mu
+                });
             if converged {
                 let mut shapes = DMatrix::zeros(n, modes);
                 let mut eigenvalues = Vec::with_capacity(modes);
@@ -610,7 +646,7 @@ pub fn solve_lowest(
                         .unwrap_or(0);
                     let sign = x[pivot].signum();
                     shapes.set_column(c, &(x * sign));
-                    eigenvalues.push(1.0 / eig.eigenvalues[j]);
+                    eigenvalues.push(shift + 1.0 / eig.eigenvalues[j]);
                 }
                 let frequencies_hz = eigenvalues
                     .iter()
@@ -653,7 +689,7 @@ mod tests {
         let mut blocks = BlockArrow::new(params.mesh.elements_per_limb);
         assemble_into(&params, &Pose::from_deg_mm(30.0, 35.0, 775.0), &mut blocks).unwrap();
         let (k, _) = blocks.to_dense();
-        let factor = Factor::new(&blocks).unwrap();
+        let factor = Factor::new(&blocks, 0.0).unwrap();
         let n = k.nrows();
         let mut b = vec![0.0; n];
         start_vector(n, 3, &mut b);
