@@ -6,6 +6,8 @@
 pub mod cli;
 pub mod compare;
 pub mod export;
+pub mod figures;
+pub mod plot;
 pub mod record;
 pub mod report;
 pub mod scenario;

@@ -15,6 +15,9 @@
 //! - `verdict` (the table as markdown), `metadata/scenario` (the TOML) and
 //!   `metadata/version`.
 
+mod maps;
+pub use maps::{MAP_RELIEF, SWEEP_BOX, record_map, record_sweep};
+
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;

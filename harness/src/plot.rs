@@ -1,0 +1,693 @@
+//! PNG figures with plotters: a heat map of one mode over the work plane (`map_png`, the
+//! paper's Fig. 8 seen from above) and a line plot of a sweep (`sweep_png`, Figs. 9-11).
+//!
+//! Text is set in DejaVu Sans, compiled in (`assets/DejaVuSans.ttf`, licence beside it), so a
+//! machine without fonts draws the same figure. A file already at the path is kept unless the
+//! caller passes `force`, as `export` does.
+
+use std::{
+    path::{Path, PathBuf},
+    sync::Once,
+};
+
+use plotters::{
+    coord::Shift,
+    prelude::*,
+    style::{FontStyle, text_anchor::*},
+};
+
+use crate::figures::{
+    Corner, FigureError, MapFigure, SweepFigure, colour_range, format_at, grid_decimals,
+    nice_ticks, tick_decimals, viridis,
+};
+
+/// Size of a map PNG, px (width, height).
+pub const MAP_SIZE_PX: (u32, u32) = (900, 800);
+/// Size of a sweep PNG, px (width, height).
+pub const SWEEP_SIZE_PX: (u32, u32) = (900, 600);
+
+/// A rectangle of a PNG in pixels, left/top inclusive, right/bottom exclusive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PixelRect {
+    /// Left edge, px from the image's left.
+    pub left: i32,
+    /// Top edge, px from the image's top.
+    pub top: i32,
+    /// Width, px.
+    pub width: i32,
+    /// Height, px.
+    pub height: i32,
+}
+
+/// Where a map PNG's square plotting area lies: `[-t - h/2, t + h/2]` in both theta_x (left
+/// to right) and theta_y (bottom to top), t = theta_max and h the grid spacing.
+pub const MAP_PLOT_PX: PixelRect = PixelRect {
+    left: 78,
+    top: 92,
+    width: 640,
+    height: 640,
+};
+
+/// What can go wrong drawing a figure.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The figure's data cannot be drawn.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    /// A file (the user's or an earlier plot) is in the way.
+    #[error("{0}: already exists; pass --force to replace it, or choose another path")]
+    WouldOverwrite(PathBuf),
+    /// plotters failed (its errors are generic over the backend, so kept as text).
+    #[error("drawing {path}: {message}")]
+    Draw {
+        /// The file being drawn.
+        path: PathBuf,
+        /// plotters' message.
+        message: String,
+    },
+}
+
+/// Refuse to draw over files that exist unless `force`: check every path a command will write
+/// before it writes any, so a refused run leaves nothing half done.
+pub fn refuse_existing<'a>(
+    paths: impl IntoIterator<Item = &'a Path>,
+    force: bool,
+) -> Result<(), PlotError> {
+    if force {
+        return Ok(());
+    }
+    match paths.into_iter().find(|p| p.exists()) {
+        Some(p) => Err(PlotError::WouldOverwrite(p.to_path_buf())),
+        None => Ok(()),
+    }
+}
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+const FAMILY: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bytes are a valid TrueType font (checked by every plot test); if a corrupted
+        // asset ever slipped in, text would fail to draw with a Draw error, not a panic.
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+    });
+}
+
+fn font(size: f64) -> TextStyle<'static> {
+    (FAMILY, size).into_font().color(&BLACK)
+}
+
+fn draw_err(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ {
+    move |e| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+macro_rules! tryd {
+    ($e:expr, $path:expr) => {
+        $e.map_err(|e| draw_err($path)(&e))?
+    };
+}
+
+fn rgb(c: [u8; 3]) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
+}
+
+/// Cells with no drawable value: unreachable poses.
+const UNREACHABLE_FILL: RGBColor = RGBColor(222, 222, 222);
+const UNREACHABLE_MARK: RGBColor = RGBColor(110, 110, 110);
+
+/// Draw `text` with a white box behind it, anchored at `pos` (pixels) by `h`/`v`.
+fn boxed_text(
+    root: &DrawingArea<BitMapBackend, Shift>,
+    path: &Path,
+    text: &str,
+    pos: (i32, i32),
+    h: HPos,
+    v: VPos,
+    size: f64,
+) -> Result<(), PlotError> {
+    let style = font(size);
+    let (w, ht) = tryd!(root.estimate_text_size(text, &style), path);
+    let (w, ht) = (w as i32, ht as i32);
+    let x0 = match h {
+        HPos::Left => pos.0,
+        HPos::Center => pos.0 - w / 2,
+        HPos::Right => pos.0 - w,
+    };
+    let y0 = match v {
+        VPos::Top => pos.1,
+        VPos::Center => pos.1 - ht / 2,
+        VPos::Bottom => pos.1 - ht,
+    };
+    let pad = 3;
+    tryd!(
+        root.draw(&Rectangle::new(
+            [(x0 - pad, y0 - pad), (x0 + w + pad, y0 + ht + pad)],
+            WHITE.mix(0.85).filled(),
+        )),
+        path
+    );
+    tryd!(
+        root.draw(&Rectangle::new(
+            [(x0 - pad, y0 - pad), (x0 + w + pad, y0 + ht + pad)],
+            BLACK.stroke_width(1),
+        )),
+        path
+    );
+    tryd!(
+        root.draw(&Text::new(
+            text.to_string(),
+            (x0, y0),
+            style.pos(Pos::new(HPos::Left, VPos::Top))
+        )),
+        path
+    );
+    Ok(())
+}
+
+/// A heat map of mode `mode` (0-based) of `fig` over (theta_x, theta_y) in degrees, written
+/// to `path` as a PNG of [`MAP_SIZE_PX`]: the disc filled with one square cell a grid point
+/// (the rim cells stretched or cut to the boundary), coloured by viridis over the reachable
+/// range, with a colour bar in Hz, the disc boundary, unreachable points
+/// grey with a small x, and the least and greatest value marked and labelled. Equal aspect:
+/// a degree is as long across as up. An existing file is kept unless `force`.
+pub fn map_png(fig: &MapFigure, mode: usize, path: &Path, force: bool) -> Result<(), PlotError> {
+    let (lo, hi) = fig.mode_extremes(mode)?;
+    refuse_existing([path], force)?;
+    register_font();
+    let (c_lo, c_hi) = colour_range(lo.frequency_hz, hi.frequency_hz);
+    let t = fig.theta_max_deg;
+    let h = fig.spacing_deg();
+    let e = t + h / 2.0;
+    let dec = grid_decimals(fig);
+    let name = format!("f{}", mode + 1);
+
+    let root = BitMapBackend::new(path, MAP_SIZE_PX).into_drawing_area();
+    tryd!(root.fill(&WHITE), path);
+
+    // Title: what, where; then the extremes.
+    let more = |n: usize| match n {
+        1 => String::new(),
+        2 => " and 1 other point".to_string(),
+        n => format!(" and {} other points", n - 1),
+    };
+    let line1 = format!(
+        "{}: {name} over the work plane z = {} mm, θ ≤ {}°",
+        fig.scenario, fig.z_mm, fig.theta_max_deg
+    );
+    let line2 = format!(
+        "min {:.2} Hz at (θx, θy) = {}{};  max {:.2} Hz at {}{}",
+        lo.frequency_hz,
+        format_at(lo.at_deg[0], dec),
+        more(lo.at_deg.len()),
+        hi.frequency_hz,
+        format_at(hi.at_deg[0], dec),
+        more(hi.at_deg.len()),
+    );
+    let cx = MAP_SIZE_PX.0 as i32 / 2;
+    tryd!(
+        root.draw(&Text::new(
+            line1,
+            (cx, 14),
+            font(22.0).pos(Pos::new(HPos::Center, VPos::Top))
+        )),
+        path
+    );
+    tryd!(
+        root.draw(&Text::new(
+            line2,
+            (cx, 46),
+            font(16.0).pos(Pos::new(HPos::Center, VPos::Top))
+        )),
+        path
+    );
+
+    // The square plotting area and its axes.
+    let p = MAP_PLOT_PX;
+    let y_label_px = 64;
+    let x_label_px = 52;
+    let area = root.clone().shrink(
+        (p.left - y_label_px, p.top),
+        (
+            (p.width + y_label_px) as u32,
+            (p.height + x_label_px) as u32,
+        ),
+    );
+    let mut chart = tryd!(
+        ChartBuilder::on(&area)
+            .x_label_area_size(x_label_px)
+            .y_label_area_size(y_label_px)
+            .build_cartesian_2d(-e..e, -e..e),
+        path
+    );
+    let ticks = nice_ticks(-t, t, 8);
+    let tick_dec = tick_decimals(&ticks);
+    let tick_fmt = |v: &f64| {
+        let s = format!("{v:.tick_dec$}");
+        s.strip_prefix('-')
+            .map_or(s.clone(), |r| format!("\u{2212}{r}"))
+    };
+    tryd!(
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(ticks.len())
+            .y_labels(ticks.len())
+            .x_label_formatter(&tick_fmt)
+            .y_label_formatter(&tick_fmt)
+            .x_desc("θx (deg)")
+            .y_desc("θy (deg)")
+            .label_style(font(15.0))
+            .axis_desc_style(font(17.0))
+            .draw(),
+        path
+    );
+
+    // The disc filled pixel by pixel with the value of the nearest grid point in it: the
+    // grid's square cells inside, stretched out to the boundary at the rim (where the nearest
+    // point may be a neighbour of the rounded index, hence the small search).
+    let index: std::collections::HashMap<(usize, usize), usize> = fig
+        .points
+        .iter()
+        .enumerate()
+        .filter_map(|(k, pt)| fig.cell(pt).ok().map(|c| (c, k)))
+        .collect();
+    let n = fig.grid as i64;
+    for py in p.top..p.top + p.height {
+        for px in p.left..p.left + p.width {
+            let tx = -e + (px - p.left) as f64 / p.width as f64 * 2.0 * e;
+            let ty = e - (py - p.top) as f64 / p.height as f64 * 2.0 * e;
+            if tx.hypot(ty) > t {
+                continue;
+            }
+            let (ui, uj) = ((tx + t) / h, (ty + t) / h);
+            let nearest = (-1..=1)
+                .flat_map(|di| (-1..=1).map(move |dj| (di, dj)))
+                .filter_map(|(di, dj)| {
+                    let (i, j) = (ui.round() as i64 + di, uj.round() as i64 + dj);
+                    if i < 0 || j < 0 || i >= n || j >= n {
+                        return None;
+                    }
+                    let k = *index.get(&(i as usize, j as usize))?;
+                    Some(((ui - i as f64).hypot(uj - j as f64), k))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let Some((_, k)) = nearest else { continue };
+            let c = match fig.value(&fig.points[k], mode) {
+                Some(f) => rgb(viridis((f - c_lo) / (c_hi - c_lo))),
+                None => UNREACHABLE_FILL,
+            };
+            tryd!(root.draw_pixel((px, py), &c), path);
+        }
+    }
+    // Unreachable: a small x in the cell (a third of the cell across, at least 3 px).
+    let cell_px = (p.width as f64 * h / (2.0 * e)).round() as i32;
+    let x_px = (cell_px / 6).max(3);
+    let unreachable = fig
+        .points
+        .iter()
+        .filter(|pt| fig.value(pt, mode).is_none())
+        .map(|pt| {
+            Cross::new(
+                (pt.theta_x_deg, pt.theta_y_deg),
+                x_px,
+                UNREACHABLE_MARK.stroke_width(2),
+            )
+        });
+    tryd!(chart.draw_series(unreachable), path);
+
+    // The disc boundary theta = theta_max.
+    let disc = disc_polygon(t);
+    let ring: Vec<(f64, f64)> = disc.iter().copied().chain(disc.first().copied()).collect();
+    tryd!(
+        chart.draw_series(LineSeries::new(ring, BLACK.stroke_width(2))),
+        path
+    );
+
+    // Extremes: every tied point marked, the first labelled.
+    let marker = (cell_px / 4).clamp(4, 9);
+    let min_marks = lo.at_deg.iter().map(|&at| {
+        EmptyElement::at(at)
+            + Circle::new((0, 0), marker, WHITE.filled())
+            + Circle::new((0, 0), marker, BLACK.stroke_width(2))
+    });
+    tryd!(chart.draw_series(min_marks), path);
+    let max_marks = hi.at_deg.iter().map(|&at| {
+        EmptyElement::at(at)
+            + TriangleMarker::new((0, 0), marker + 2, WHITE.filled())
+            + TriangleMarker::new((0, 0), marker + 2, BLACK.stroke_width(2))
+    });
+    tryd!(chart.draw_series(max_marks), path);
+    let label = |text: String, at: (f64, f64)| -> Result<(), PlotError> {
+        let (px, py) = chart.backend_coord(&at);
+        // Put the label on the side of the point nearer the plot's centre so it stays inside.
+        let right = px <= p.left + p.width / 2;
+        let dx = if right { marker + 6 } else { -(marker + 6) };
+        let hp = if right { HPos::Left } else { HPos::Right };
+        boxed_text(&root, path, &text, (px + dx, py), hp, VPos::Center, 15.0)
+    };
+    label(format!("min {:.2} Hz", lo.frequency_hz), lo.at_deg[0])?;
+    if hi.frequency_hz > lo.frequency_hz {
+        label(format!("max {:.2} Hz", hi.frequency_hz), hi.at_deg[0])?;
+    }
+
+    // Colour bar beside the plot, as tall as it.
+    let bar_left = p.left + p.width + 34;
+    let bar_w = 26;
+    let (top, bottom) = (p.top, p.top + p.height);
+    let y_of = |f: f64| bottom - ((f - c_lo) / (c_hi - c_lo) * (p.height as f64)).round() as i32;
+    for y in top..bottom {
+        let f = c_lo + (bottom - y) as f64 / p.height as f64 * (c_hi - c_lo);
+        tryd!(
+            root.draw(&Rectangle::new(
+                [(bar_left, y), (bar_left + bar_w, y + 1)],
+                rgb(viridis((f - c_lo) / (c_hi - c_lo))).filled(),
+            )),
+            path
+        );
+    }
+    tryd!(
+        root.draw(&Rectangle::new(
+            [(bar_left, top), (bar_left + bar_w, bottom)],
+            BLACK.stroke_width(1),
+        )),
+        path
+    );
+    let bar_ticks = nice_ticks(c_lo, c_hi, 8);
+    let bar_dec = tick_decimals(&bar_ticks);
+    for f in bar_ticks {
+        let y = y_of(f);
+        tryd!(
+            root.draw(&PathElement::new(
+                [(bar_left + bar_w, y), (bar_left + bar_w + 6, y)],
+                BLACK.stroke_width(1),
+            )),
+            path
+        );
+        tryd!(
+            root.draw(&Text::new(
+                format!("{f:.bar_dec$}"),
+                (bar_left + bar_w + 9, y),
+                font(15.0).pos(Pos::new(HPos::Left, VPos::Center))
+            )),
+            path
+        );
+    }
+    tryd!(
+        root.draw(&Text::new(
+            format!("{name} (Hz)"),
+            (bar_left + bar_w / 2, top - 10),
+            font(16.0).pos(Pos::new(HPos::Center, VPos::Bottom))
+        )),
+        path
+    );
+
+    // Key to the marks, under the colour bar.
+    let key_y = bottom + 22;
+    let key_x = bar_left - 8;
+    let sq = 14;
+    tryd!(
+        root.draw(&Rectangle::new(
+            [(key_x, key_y - sq / 2), (key_x + sq, key_y + sq / 2)],
+            UNREACHABLE_FILL.filled()
+        )),
+        path
+    );
+    tryd!(
+        root.draw(&Cross::new(
+            (key_x + sq / 2, key_y),
+            4,
+            UNREACHABLE_MARK.stroke_width(2)
+        )),
+        path
+    );
+    tryd!(
+        root.draw(&Text::new(
+            "unreachable",
+            (key_x + sq + 6, key_y),
+            font(14.0).pos(Pos::new(HPos::Left, VPos::Center))
+        )),
+        path
+    );
+    tryd!(
+        root.draw(&Text::new(
+            "(stroke, interference)",
+            (key_x, key_y + 20),
+            font(12.0).pos(Pos::new(HPos::Left, VPos::Center))
+        )),
+        path
+    );
+
+    tryd!(root.present(), path);
+    Ok(())
+}
+
+/// The disc theta <= `t` as a counter-clockwise polygon of 360 vertices, deg.
+fn disc_polygon(t: f64) -> Vec<(f64, f64)> {
+    (0..360)
+        .map(|k| {
+            let a = (k as f64).to_radians();
+            (t * a.cos(), t * a.sin())
+        })
+        .collect()
+}
+
+/// Okabe-Ito colours (distinct to colour-blind readers), then black; series cycle through.
+const SERIES_COLOURS: [[u8; 3]; 7] = [
+    [0, 114, 178],
+    [213, 94, 0],
+    [0, 158, 115],
+    [204, 121, 167],
+    [230, 159, 0],
+    [86, 180, 233],
+    [0, 0, 0],
+];
+
+/// The marker of series `k`: filled circle, triangle, square, then hollow ones, a cross.
+fn series_marker<DB: DrawingBackend>(
+    k: usize,
+    at: (i32, i32),
+    colour: RGBColor,
+) -> DynElement<'static, DB, (i32, i32)> {
+    let s = 5;
+    match k % 7 {
+        0 => Circle::new(at, s, colour.filled()).into_dyn(),
+        1 => TriangleMarker::new(at, s + 1, colour.filled()).into_dyn(),
+        2 => Rectangle::new(
+            [(at.0 - s, at.1 - s), (at.0 + s, at.1 + s)],
+            colour.filled(),
+        )
+        .into_dyn(),
+        3 => Circle::new(at, s, colour.stroke_width(2)).into_dyn(),
+        4 => TriangleMarker::new(at, s + 1, colour.stroke_width(2)).into_dyn(),
+        5 => Rectangle::new(
+            [(at.0 - s, at.1 - s), (at.0 + s, at.1 + s)],
+            colour.stroke_width(2),
+        )
+        .into_dyn(),
+        _ => Cross::new(at, s, colour.stroke_width(2)).into_dyn(),
+    }
+}
+
+/// The dash of series `k`: solid, dashed, dotted (so a grey print still tells them apart, as
+/// the paper's Fig. 10 does with solid and dashed).
+fn series_dash(k: usize) -> Option<(u32, u32)> {
+    match k % 3 {
+        0 => None,
+        1 => Some((10, 6)),
+        _ => Some((3, 4)),
+    }
+}
+
+/// Decimals that print plotters' own key points of `lo..hi` (at most `n` of them) alike.
+fn key_decimals(lo: f64, hi: f64, n: usize) -> usize {
+    let keys = plotters::coord::types::RangedCoordf64::from(lo..hi).key_points(n);
+    tick_decimals(&keys)
+}
+
+/// Label a log-axis key point only at mantissas 1, 2 and 5 (the others keep their grid line).
+fn log_label(v: f64) -> String {
+    let m = v / 10f64.powf(v.log10().floor());
+    let mr = m.round();
+    if (m - mr).abs() < 1e-6 && [1.0, 2.0, 5.0, 10.0].contains(&mr) {
+        format!("{}", (v * 1e6).round() / 1e6)
+    } else {
+        String::new()
+    }
+}
+
+/// A line plot of `fig` written to `path` as a PNG of [`SWEEP_SIZE_PX`]: every series with
+/// its own colour, marker and dash, a legend in the emptiest corner, an optional log x axis
+/// and a dashed vertical marker at `reference_x`. An existing file is kept unless `force`.
+pub fn sweep_png(fig: &SweepFigure, path: &Path, force: bool) -> Result<(), PlotError> {
+    fig.validate()?;
+    refuse_existing([path], force)?;
+    register_font();
+
+    let ((x_lo, x_hi), (y_lo, y_hi)) = fig.ranges();
+
+    let root = BitMapBackend::new(path, SWEEP_SIZE_PX).into_drawing_area();
+    tryd!(root.fill(&WHITE), path);
+    let mut builder = ChartBuilder::on(&root);
+    builder
+        .caption(&fig.title, font(22.0))
+        .margin(18)
+        .margin_right(30)
+        .x_label_area_size(54)
+        .y_label_area_size(74);
+
+    // The two axis kinds have different coordinate types; the drawing is shared.
+    if fig.log_x {
+        let mut chart = tryd!(
+            builder.build_cartesian_2d((x_lo..x_hi).log_scale(), y_lo..y_hi),
+            path
+        );
+        let fmt = |v: &f64| log_label(*v);
+        let y_dec = key_decimals(y_lo, y_hi, 8);
+        let y_fmt = |v: &f64| format!("{v:.y_dec$}");
+        tryd!(
+            chart
+                .configure_mesh()
+                .x_labels(30)
+                .x_label_formatter(&fmt)
+                .y_labels(8)
+                .y_label_formatter(&y_fmt)
+                .x_desc(&fig.x_label)
+                .y_desc(&fig.y_label)
+                .label_style(font(15.0))
+                .axis_desc_style(font(17.0))
+                .bold_line_style(BLACK.mix(0.12))
+                .light_line_style(TRANSPARENT)
+                .draw(),
+            path
+        );
+        draw_sweep(&root, &mut chart, fig, (y_lo, y_hi), path)
+    } else {
+        let mut chart = tryd!(builder.build_cartesian_2d(x_lo..x_hi, y_lo..y_hi), path);
+        let (x_dec, y_dec) = (key_decimals(x_lo, x_hi, 10), key_decimals(y_lo, y_hi, 8));
+        let x_fmt = |v: &f64| format!("{v:.x_dec$}");
+        let y_fmt = |v: &f64| format!("{v:.y_dec$}");
+        tryd!(
+            chart
+                .configure_mesh()
+                .x_labels(10)
+                .x_label_formatter(&x_fmt)
+                .y_labels(8)
+                .y_label_formatter(&y_fmt)
+                .x_desc(&fig.x_label)
+                .y_desc(&fig.y_label)
+                .label_style(font(15.0))
+                .axis_desc_style(font(17.0))
+                .bold_line_style(BLACK.mix(0.12))
+                .light_line_style(TRANSPARENT)
+                .draw(),
+            path
+        );
+        draw_sweep(&root, &mut chart, fig, (y_lo, y_hi), path)
+    }?;
+    tryd!(root.present(), path);
+    Ok(())
+}
+
+fn draw_sweep<'a, X>(
+    root: &DrawingArea<BitMapBackend<'a>, Shift>,
+    chart: &mut ChartContext<
+        'a,
+        BitMapBackend<'a>,
+        Cartesian2d<X, plotters::coord::types::RangedCoordf64>,
+    >,
+    fig: &SweepFigure,
+    (y_lo, y_hi): (f64, f64),
+    path: &Path,
+) -> Result<(), PlotError>
+where
+    X: Ranged<ValueType = f64>,
+{
+    // The nominal design first, under the data.
+    if let Some(r) = fig.reference_x {
+        tryd!(
+            chart.draw_series(DashedLineSeries::new(
+                [(r, y_lo), (r, y_hi)],
+                7,
+                5,
+                RGBColor(90, 90, 90).stroke_width(2),
+            )),
+            path
+        );
+        let (px, py) = chart.backend_coord(&(r, y_hi));
+        tryd!(
+            root.draw(&Text::new(
+                format!("nominal {}", (r * 1e6).round() / 1e6),
+                (px + 6, py + 6),
+                font(14.0)
+                    .color(&RGBColor(60, 60, 60))
+                    .pos(Pos::new(HPos::Left, VPos::Top))
+            )),
+            path
+        );
+    }
+    for (k, s) in fig.series.iter().enumerate() {
+        let c = rgb(SERIES_COLOURS[k % SERIES_COLOURS.len()]);
+        let style = c.stroke_width(2);
+        for run in s.runs() {
+            match series_dash(k) {
+                None => tryd!(chart.draw_series(LineSeries::new(run.clone(), style)), path),
+                Some((dash, gap)) => tryd!(
+                    chart.draw_series(DashedLineSeries::new(run.clone(), dash, gap, style)),
+                    path
+                ),
+            };
+            tryd!(
+                chart.draw_series(
+                    run.iter()
+                        .map(|&p| EmptyElement::at(p) + series_marker(k, (0, 0), c))
+                ),
+                path
+            );
+        }
+        // The legend entry: a short stretch of the line with its marker. Drawn once per
+        // series, as a zero-length series so that an empty run list still gets its entry.
+        let entry = tryd!(
+            chart.draw_series(std::iter::empty::<EmptyElement<(f64, f64), BitMapBackend>>()),
+            path
+        );
+        let dash = series_dash(k);
+        entry.label(s.name.clone()).legend(move |(x, y)| {
+            let line: DynElement<BitMapBackend, (i32, i32)> = match dash {
+                None => PathElement::new([(x, y), (x + 30, y)], style).into_dyn(),
+                Some((d, g)) => plotters::element::DashedPathElement::new(
+                    [(x, y), (x + 30, y)],
+                    d / 2 + 1,
+                    g / 2 + 1,
+                    style,
+                )
+                .into_dyn(),
+            };
+            EmptyElement::at((0, 0)) + line + series_marker(k, (x + 15, y), c)
+        });
+    }
+    if fig.series.iter().any(|s| !s.name.is_empty()) {
+        let corner = match fig.legend_corner() {
+            Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Corner::UpperRight => SeriesLabelPosition::UpperRight,
+            Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+            Corner::LowerRight => SeriesLabelPosition::LowerRight,
+        };
+        tryd!(
+            chart
+                .configure_series_labels()
+                .position(corner)
+                .margin(12)
+                .legend_area_size(40)
+                .label_font(font(15.0))
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK.mix(0.5))
+                .draw(),
+            path
+        );
+    }
+    Ok(())
+}
