@@ -4,9 +4,11 @@
 //! scenario, pose, paths), 3 an internal failure (a bug, or a solver that did not converge).
 
 mod check;
+mod map;
 mod modes;
 mod record_args;
 pub mod run;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -55,6 +57,10 @@ enum Command {
     Run(run::RunArgs),
     /// Every scenario under a folder, at every pose it lists.
     Check(check::CheckArgs),
+    /// The lowest frequencies over the work plane (the paper's Fig. 8).
+    Map(map::MapArgs),
+    /// f1min over the work plane against r_b, joint stiffness scales (Figs. 9 to 11).
+    Sweep(sweep::SweepArgs),
 }
 
 /// Run the command line; the process's exit code.
@@ -64,6 +70,8 @@ pub fn main() -> ExitCode {
         Some(Command::Modes(args)) => modes::run(&args),
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Check(args)) => check::run(&args),
+        Some(Command::Map(args)) => map::run(&args),
+        Some(Command::Sweep(args)) => sweep::run(&args),
         None => run::run(&run::RunArgs::default()),
     };
     match result {

@@ -32,6 +32,15 @@ impl RecordArgs {
     /// Where to record, checked before any work is done (an existing --rrd file without
     /// --force is bad input).
     pub fn sink(&self, scenario: &str, pose: &PoseSpec) -> Result<Option<Sink>, Failure> {
+        self.sink_or(|| record::default_path(scenario, pose.psi_deg, pose.theta_deg, pose.z_mm))
+    }
+
+    /// As [`Self::sink`], with the default file `default` when no flag says otherwise
+    /// (`None`: no recording unless a flag asks for one).
+    pub fn sink_or(
+        &self,
+        default: impl FnOnce() -> PathBuf,
+    ) -> Result<Option<Sink>, Failure> {
         if self.no_rrd {
             return Ok(None);
         }
@@ -58,7 +67,7 @@ impl RecordArgs {
                 p.clone()
             }
             None => {
-                let p = record::default_path(scenario, pose.psi_deg, pose.theta_deg, pose.z_mm);
+                let p = default();
                 if let Some(dir) = p.parent() {
                     std::fs::create_dir_all(dir).map_err(|e| {
                         Failure::input(anyhow::anyhow!("creating {}: {e}", dir.display()))

@@ -385,7 +385,8 @@ fn verdict_word(v: &Verdict) -> &'static str {
     if v.pass { "agreement" } else { "DISAGREEMENT" }
 }
 
-fn log_metadata(rec: &RecordingStream, scenario: &Scenario) -> anyhow::Result<()> {
+/// The scenario's TOML and covalid's version, as static text documents.
+pub fn log_metadata(rec: &RecordingStream, scenario: &Scenario) -> anyhow::Result<()> {
     rec.log_static(
         "metadata/scenario",
         &rerun::TextDocument::from_markdown(format!(

@@ -1,0 +1,255 @@
+//! `covalid map`: the lowest K frequencies over the work plane (the paper's Fig. 8), as a
+//! table or JSON on stdout, and as CSV, JSON, one PNG per mode and a recording in a folder.
+
+use std::{path::PathBuf, process::ExitCode, time::Instant};
+
+use covalid_model::workplane::Grid;
+
+use super::{
+    Failure,
+    record_args::{RecordArgs, record_with},
+};
+use crate::{
+    plot, record,
+    scenario::{self, Scenario},
+    workplane::{MapSpec, WorkPlaneMap, compute_map, fresh_output_dir, prepare_output},
+};
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct MapArgs {
+    /// Scenario: a built-in name, a TOML file, or a name under ./scenarios/.
+    #[arg(default_value = "a3-prototype")]
+    pub scenario: String,
+    /// Height of the work plane, mm [default: the scenario's geometry.h_max_mm].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub z: Option<f64>,
+    /// Largest tilt theta, deg [default: the scenario's geometry.theta_max_deg].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub theta_max: Option<f64>,
+    /// Grid points per side: N x N over [-theta_max, theta_max]^2, the disc theta <= theta_max
+    /// kept (odd N puts a point on theta = 0).
+    #[arg(long, value_name = "N", default_value_t = 41, value_parser = clap::value_parser!(u32).range(2..=401))]
+    pub grid: u32,
+    /// Lowest modes per pose.
+    #[arg(long, value_name = "K", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=12))]
+    pub modes: u32,
+    /// Elements per limb, overriding the scenario's model.elements_per_limb (2 to 200).
+    #[arg(long, value_name = "n", value_parser = clap::value_parser!(u32).range(2..=200))]
+    pub elements: Option<u32>,
+    /// Worker threads [default: one per core].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// Leave the poses marked unreachable out of the minima and maxima (they stay in the
+    /// files, marked).
+    #[arg(long)]
+    pub exclude_unreachable: bool,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Folder for map.csv, map.json, map-f<j>.png and map.rrd [default: a new folder
+    /// logs/<scenario>-map-z<..>-theta<..>-grid<..>, with -2, -3, ... rather than reuse one].
+    #[arg(long, value_name = "DIR", conflicts_with = "no_files")]
+    pub out: Option<PathBuf>,
+    /// Write no files (the table or JSON only; a recording only if a flag asks for one).
+    #[arg(long)]
+    pub no_files: bool,
+    #[command(flatten)]
+    pub record: RecordArgs,
+}
+
+/// The plane and grid of a map from the flags and the scenario, validated.
+pub(super) fn grid_from(
+    scenario: &Scenario,
+    z: Option<f64>,
+    theta_max: Option<f64>,
+    points_per_side: u32,
+) -> Result<Grid, Failure> {
+    let z_mm = z.unwrap_or(scenario.h_max_m * 1e3);
+    let length_mm = scenario.params.geometry.limb_length_m * 1e3;
+    if !(z_mm.is_finite() && z_mm > 0.0 && z_mm < length_mm) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--z = {z_mm} is not allowed: the plane's height must lie between 0 and the limb \
+             length {length_mm} mm"
+        )));
+    }
+    let theta_max_deg = theta_max.unwrap_or(scenario.theta_max_rad.to_degrees());
+    if !(theta_max_deg.is_finite() && theta_max_deg > 0.0 && theta_max_deg < 90.0) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--theta-max = {theta_max_deg} is not allowed: a tilt above 0 and below 90 deg"
+        )));
+    }
+    Ok(Grid {
+        z_m: z_mm * 1e-3,
+        theta_max_rad: theta_max_deg.to_radians(),
+        points_per_side: points_per_side as usize,
+    })
+}
+
+/// A rayon pool of `threads` workers (default: rayon's, one per core).
+pub(super) fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool, Failure> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        b = b.num_threads(t as usize);
+    }
+    b.build().map_err(Failure::internal)
+}
+
+/// A progress bar on stderr (drawn only when stderr is a terminal).
+pub(super) fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{msg} [{bar:40}] {pos}/{len} poses, {elapsed} (eta {eta})",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}
+
+pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
+    let mut scenario = scenario::load(&args.scenario).map_err(Failure::input)?;
+    if let Some(n) = args.elements {
+        scenario.params.mesh.elements_per_limb = n as usize;
+    }
+    let grid = grid_from(&scenario, args.z, args.theta_max, args.grid)?;
+    let spec = MapSpec {
+        grid,
+        modes: args.modes as usize,
+        exclude_unreachable: args.exclude_unreachable,
+    };
+    let stem = format!(
+        "{}-map-z{}-theta{}-grid{}",
+        scenario.name,
+        grid.z_m * 1e3,
+        grid.theta_max_rad.to_degrees(),
+        grid.points_per_side
+    );
+    // Every output is checked before any work is done.
+    let out_dir = (!args.no_files).then(|| args.out.clone().unwrap_or_else(|| fresh_output_dir(&stem)));
+    let files: Vec<PathBuf> = match &out_dir {
+        None => Vec::new(),
+        Some(dir) => {
+            let mut f = vec![dir.join("map.csv"), dir.join("map.json")];
+            f.extend((1..=spec.modes).map(|j| dir.join(format!("map-f{j}.png"))));
+            f
+        }
+    };
+    let default_rrd = out_dir.as_ref().map(|d| d.join("map.rrd"));
+    if let Some(dir) = &out_dir {
+        let mut all = files.clone();
+        if args.record.rrd.is_none() && !args.record.no_rrd {
+            all.extend(default_rrd.clone());
+        }
+        prepare_output(dir, &all, args.record.force).map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
+    }
+    let explicit = args.record.rrd.is_some() || args.record.connect.is_some() || args.record.spawn;
+    let sink = match &default_rrd {
+        Some(p) => args.record.sink_or(|| p.clone())?,
+        // --no-files: a recording only where a flag sends it (the default is then unused).
+        None if explicit => args.record.sink_or(|| PathBuf::from(format!("{stem}.rrd")))?,
+        None => None,
+    };
+
+    let pool = pool(args.threads)?;
+    let points_total = grid.points().map_err(Failure::input)?.len();
+    let bar = progress_bar(points_total as u64, "map");
+    let marker = crate::reach::marker(&scenario);
+    let started = Instant::now();
+    let map = pool
+        .install(|| compute_map(&scenario.params, &spec, &marker, &|| bar.inc(1)))
+        .map_err(|e| {
+            if e.is_input() {
+                Failure::input(anyhow::anyhow!(
+                    "--z / --theta-max: the map reaches an unusable pose: {e}"
+                ))
+            } else {
+                Failure::internal(e)
+            }
+        })?;
+    let elapsed = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+
+    let report = map.report(&scenario.name, scenario.params.mesh.elements_per_limb);
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(Failure::internal)?
+        );
+    } else {
+        print!("{}", table(&scenario, &map, pool.current_num_threads(), elapsed));
+    }
+    if let Some(dir) = &out_dir {
+        map.write_csv(&files[0]).map_err(Failure::internal)?;
+        std::fs::write(
+            &files[1],
+            serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n",
+        )
+        .map_err(|e| Failure::internal(anyhow::anyhow!("writing {}: {e}", files[1].display())))?;
+        let figure = map.figure(&scenario.name);
+        for j in 0..spec.modes {
+            plot::map_png(&figure, j, &files[2 + j], true).map_err(Failure::internal)?;
+        }
+        eprintln!("files: {}", dir.display());
+    }
+    let figure = map.figure(&scenario.name);
+    record_with(sink, &format!("covalid map {}", scenario.name), |rec| {
+        record::log_metadata(rec, &scenario)?;
+        record::record_map(rec, &figure)
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn table(scenario: &Scenario, map: &WorkPlaneMap, threads: usize, seconds: f64) -> String {
+    use std::fmt::Write;
+    let g = &map.spec.grid;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: work plane z = {} mm, theta <= {} deg, {} x {} grid ({} poses), n = {}",
+        scenario.name,
+        g.z_m * 1e3,
+        g.theta_max_rad.to_degrees(),
+        g.points_per_side,
+        g.points_per_side,
+        map.points.len(),
+        scenario.params.mesh.elements_per_limb
+    );
+    let _ = writeln!(
+        s,
+        "{:>5}  {:>10}  {:>22}  {:>10}  {:>22}",
+        "mode", "min (Hz)", "at (theta_x, theta_y)", "max (Hz)", "at (theta_x, theta_y)"
+    );
+    match map.extremes() {
+        None => {
+            let _ = writeln!(s, "  every pose is marked unreachable and excluded");
+        }
+        Some(ext) => {
+            for e in ext {
+                let _ = writeln!(
+                    s,
+                    "{:>5}  {:>10.3}  {:>22}  {:>10.3}  {:>22}",
+                    format!("f{}", e.mode),
+                    e.min_hz,
+                    format!("({:.1}, {:.1}) deg", e.min_at.theta_x_deg, e.min_at.theta_y_deg),
+                    e.max_hz,
+                    format!("({:.1}, {:.1}) deg", e.max_at.theta_x_deg, e.max_at.theta_y_deg),
+                );
+            }
+        }
+    }
+    let marked = map.unreachable_count();
+    let _ = writeln!(
+        s,
+        "unreachable (marked): {marked} of {} poses{}",
+        map.points.len(),
+        if marked > 0 && map.spec.exclude_unreachable {
+            ", left out of the minima and maxima"
+        } else if marked > 0 {
+            ", included in the minima and maxima (--exclude-unreachable leaves them out)"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(s, "solved in {seconds:.3} s on {threads} thread(s)");
+    s
+}

@@ -1,0 +1,529 @@
+//! `covalid sweep`: the minimum of f1 over the work plane against a design parameter (the
+//! paper's Figs. 9 to 11): the base radius r_b; one scale lambda on every S-joint (or every
+//! R-joint) stiffness; lambda on each S-joint component (short, long, cross axis) per axis.
+
+use std::{path::PathBuf, process::ExitCode, time::Instant};
+
+use clap::ValueEnum;
+use covalid_model::{A3Params, sensitivity::Parameter, workplane::Grid};
+use serde::Serialize;
+
+use super::{
+    Failure,
+    map::{grid_from, pool, progress_bar},
+    record_args::{RecordArgs, record_with},
+};
+use crate::{
+    figures::{SweepFigure, SweepSeries},
+    plot, record,
+    scenario::{self, Scenario},
+    workplane::{MapPose, MapSpec, compute_map, fresh_output_dir, prepare_output},
+};
+
+/// Which sweeps to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SweepKind {
+    /// f1min against the base radius r_b (Fig. 9).
+    Rb,
+    /// f1min against one scale lambda on all S-joint, and separately all R-joint, stiffness
+    /// (Fig. 10).
+    Joints,
+    /// f1min against lambda on each S-joint component (short, long, cross axis), per limb
+    /// axis x, y, z (Fig. 11).
+    SComponents,
+    /// All three.
+    All,
+}
+
+/// How r_p and the work plane H follow r_b (the paper's design rule, its ref. [18], is not
+/// available).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RbRule {
+    /// r_p, H and everything else stay as the scenario gives them.
+    Fixed,
+    /// r_p and H scale with r_b (the head's proportions r_p / r_b and H / r_b kept); the limb
+    /// length, section, masses and joints stay.
+    Proportional,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct SweepArgs {
+    /// Scenario: a built-in name, a TOML file, or a name under ./scenarios/.
+    #[arg(default_value = "a3-prototype")]
+    pub scenario: String,
+    /// Which sweeps.
+    #[arg(long, value_enum, default_value_t = SweepKind::All)]
+    pub kind: SweepKind,
+    /// Grid points per side of each work-plane map (f1min is the minimum over its disc).
+    #[arg(long, value_name = "N", default_value_t = 21, value_parser = clap::value_parser!(u32).range(2..=401))]
+    pub grid: u32,
+    /// Height of the work plane, mm [default: the scenario's geometry.h_max_mm].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub z: Option<f64>,
+    /// Largest tilt theta, deg [default: the scenario's geometry.theta_max_deg].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub theta_max: Option<f64>,
+    /// Smallest lambda.
+    #[arg(long, default_value_t = 0.1)]
+    pub lambda_min: f64,
+    /// Largest lambda.
+    #[arg(long, default_value_t = 5.0)]
+    pub lambda_max: f64,
+    /// Values of lambda, spaced evenly in log lambda (lambda = 1 added when inside).
+    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(2..=500))]
+    pub lambda_steps: u32,
+    /// Smallest r_b, mm.
+    #[arg(long, default_value_t = 250.0)]
+    pub rb_min: f64,
+    /// Largest r_b, mm.
+    #[arg(long, default_value_t = 350.0)]
+    pub rb_max: f64,
+    /// Values of r_b, evenly spaced.
+    #[arg(long, default_value_t = 11, value_parser = clap::value_parser!(u32).range(2..=500))]
+    pub rb_steps: u32,
+    /// How r_p and H follow r_b.
+    #[arg(long, value_enum, default_value_t = RbRule::Fixed)]
+    pub rb_rule: RbRule,
+    /// Elements per limb, overriding the scenario's model.elements_per_limb (2 to 200).
+    #[arg(long, value_name = "n", value_parser = clap::value_parser!(u32).range(2..=200))]
+    pub elements: Option<u32>,
+    /// Worker threads [default: one per core].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Folder for sweep.csv, sweep.json, one PNG per figure and sweep.rrd [default: a new
+    /// folder logs/<scenario>-sweep-<kind>, with -2, -3, ... rather than reuse one].
+    #[arg(long, value_name = "DIR", conflicts_with = "no_files")]
+    pub out: Option<PathBuf>,
+    /// Write no files (the table or JSON only; a recording only if a flag asks for one).
+    #[arg(long)]
+    pub no_files: bool,
+    #[command(flatten)]
+    pub record: RecordArgs,
+}
+
+/// One sweep curve: a name, what varies, and the scenario variant at each x.
+struct Curve {
+    figure: &'static str,
+    name: String,
+    parameter: String,
+    x: Vec<f64>,
+    variants: Vec<(A3Params, Grid)>,
+}
+
+/// A computed sweep point.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct SweepPoint {
+    /// The swept value (r_b in mm, or lambda).
+    pub x: f64,
+    /// The minimum of f1 over the work plane, Hz.
+    pub f1min_hz: f64,
+    /// Where on the plane.
+    pub at: MapPose,
+    /// The plane's height, mm (changes with r_b under the proportional rule).
+    pub z_mm: f64,
+}
+
+/// A computed curve.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurveReport {
+    /// The figure it belongs to (`rb`, `joints`, `s-components-x`, ...).
+    pub figure: String,
+    /// Curve name.
+    pub name: String,
+    /// What is varied, by scenario field.
+    pub parameter: String,
+    /// The points.
+    pub points: Vec<SweepPoint>,
+}
+
+/// `covalid sweep --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// Points per side of every map.
+    pub grid: usize,
+    /// The nominal plane height, mm.
+    pub z_mm: f64,
+    /// Largest tilt, deg.
+    pub theta_max_deg: f64,
+    /// n.
+    pub elements_per_limb: usize,
+    /// How r_p and H follow r_b.
+    pub rb_rule: RbRule,
+    /// f1min of the scenario as given, Hz.
+    pub nominal_f1min_hz: f64,
+    /// Every curve.
+    pub curves: Vec<CurveReport>,
+}
+
+fn lambdas(args: &SweepArgs) -> Result<Vec<f64>, Failure> {
+    let (a, b) = (args.lambda_min, args.lambda_max);
+    if !(a.is_finite() && b.is_finite() && a > 0.0 && b > a) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--lambda-min = {a}, --lambda-max = {b}: not allowed: 0 < lambda-min < lambda-max"
+        )));
+    }
+    let n = args.lambda_steps as usize;
+    let mut v: Vec<f64> = (0..n)
+        .map(|i| (a.ln() + (b.ln() - a.ln()) * i as f64 / (n - 1) as f64).exp())
+        .collect();
+    if a <= 1.0 && b >= 1.0 && !v.iter().any(|&x| (x - 1.0).abs() < 1e-12) {
+        v.push(1.0);
+        v.sort_by(f64::total_cmp);
+    }
+    Ok(v)
+}
+
+fn scaled(base: &A3Params, parameters: &[Parameter], lambda: f64) -> A3Params {
+    let mut p = *base;
+    for &q in parameters {
+        q.set(&mut p, q.get(base) * lambda);
+    }
+    p
+}
+
+fn curves(scenario: &Scenario, base_grid: Grid, args: &SweepArgs) -> Result<Vec<Curve>, Failure> {
+    let base = scenario.params;
+    let mut out = Vec::new();
+    let want = |k: SweepKind| args.kind == k || args.kind == SweepKind::All;
+    if want(SweepKind::Rb) {
+        let (a, b) = (args.rb_min, args.rb_max);
+        if !(a.is_finite() && b.is_finite() && a > 0.0 && b > a) {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--rb-min = {a}, --rb-max = {b}: not allowed: 0 < rb-min < rb-max (mm)"
+            )));
+        }
+        let n = args.rb_steps as usize;
+        let x: Vec<f64> = (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect();
+        let rb0 = base.geometry.rb_m;
+        let variants = x
+            .iter()
+            .map(|&rb_mm| {
+                let mut p = base;
+                p.geometry.rb_m = rb_mm * 1e-3;
+                let mut g = base_grid;
+                if args.rb_rule == RbRule::Proportional {
+                    let s = p.geometry.rb_m / rb0;
+                    p.geometry.rp_m = base.geometry.rp_m * s;
+                    g.z_m = base_grid.z_m * s;
+                }
+                (p, g)
+            })
+            .collect();
+        out.push(Curve {
+            figure: "rb",
+            name: format!("r_b ({} rule)", args.rb_rule.to_possible_value().map_or_else(String::new, |v| v.get_name().to_owned())),
+            parameter: "geometry.rb_mm".into(),
+            x,
+            variants,
+        });
+    }
+    let lam = if want(SweepKind::Joints) || want(SweepKind::SComponents) {
+        lambdas(args)?
+    } else {
+        Vec::new()
+    };
+    let lambda_curve = |figure: &'static str, name: String, parameter: String, ps: Vec<Parameter>| {
+        Curve {
+            figure,
+            name,
+            parameter,
+            x: lam.clone(),
+            variants: lam.iter().map(|&l| (scaled(&base, &ps, l), base_grid)).collect(),
+        }
+    };
+    const COMPONENTS: [&str; 3] = ["short_axis", "long_axis", "cross_axis"];
+    const AXES: [&str; 3] = ["x", "y", "z"];
+    if want(SweepKind::Joints) {
+        let s_all: Vec<Parameter> = (0..3u8)
+            .flat_map(|c| (0..3u8).map(move |a| Parameter::SJoint { component: c, axis: a }))
+            .collect();
+        let r_all: Vec<Parameter> = (0..3u8)
+            .flat_map(|a| {
+                [
+                    Parameter::RJointTranslational { axis: a },
+                    Parameter::RJointRotational { axis: a },
+                ]
+            })
+            .collect();
+        out.push(lambda_curve("joints", "all S joints".into(), "s_joint.*".into(), s_all));
+        out.push(lambda_curve("joints", "all R joints".into(), "r_joint.*".into(), r_all));
+    }
+    if want(SweepKind::SComponents) {
+        for (a, axis) in AXES.iter().enumerate() {
+            let figure = match a {
+                0 => "s-components-x",
+                1 => "s-components-y",
+                _ => "s-components-z",
+            };
+            for (c, component) in COMPONENTS.iter().enumerate() {
+                out.push(lambda_curve(
+                    figure,
+                    format!("{} {axis}", component.replace('_', " ")),
+                    format!("s_joint.{component}.{axis}_n_per_um"),
+                    vec![Parameter::SJoint {
+                        component: c as u8,
+                        axis: a as u8,
+                    }],
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn figures(report: &SweepReport, scenario: &Scenario) -> Vec<(String, SweepFigure)> {
+    let mut names: Vec<&str> = Vec::new();
+    for c in &report.curves {
+        if !names.contains(&c.figure.as_str()) {
+            names.push(&c.figure);
+        }
+    }
+    names
+        .into_iter()
+        .map(|name| {
+            let series = report
+                .curves
+                .iter()
+                .filter(|c| c.figure == name)
+                .map(|c| SweepSeries {
+                    name: c.name.clone(),
+                    x: c.points.iter().map(|p| p.x).collect(),
+                    y: c.points.iter().map(|p| p.f1min_hz).collect(),
+                })
+                .collect();
+            let (title, x_label, log_x, reference_x) = match name {
+                "rb" => (
+                    format!("{}: f1min against the base radius r_b ({:?} rule)", scenario.name, report.rb_rule),
+                    "r_b (mm)".to_string(),
+                    false,
+                    Some(scenario.params.geometry.rb_m * 1e3),
+                ),
+                "joints" => (
+                    format!("{}: f1min against a scale lambda on the joint stiffness", scenario.name),
+                    "lambda".to_string(),
+                    true,
+                    Some(1.0),
+                ),
+                other => (
+                    format!(
+                        "{}: f1min against lambda on each S-joint component, {} axis",
+                        scenario.name,
+                        other.trim_start_matches("s-components-")
+                    ),
+                    "lambda".to_string(),
+                    true,
+                    Some(1.0),
+                ),
+            };
+            (
+                name.to_string(),
+                SweepFigure {
+                    title,
+                    x_label,
+                    y_label: "f1min (Hz)".into(),
+                    log_x,
+                    series,
+                    reference_x,
+                },
+            )
+        })
+        .collect()
+}
+
+pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
+    let mut scenario = scenario::load(&args.scenario).map_err(Failure::input)?;
+    if let Some(n) = args.elements {
+        scenario.params.mesh.elements_per_limb = n as usize;
+    }
+    let grid = grid_from(&scenario, args.z, args.theta_max, args.grid)?;
+    let curves = curves(&scenario, grid, args)?;
+    let kind = args
+        .kind
+        .to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_owned());
+    let stem = format!("{}-sweep-{kind}", scenario.name);
+    let out_dir = (!args.no_files).then(|| args.out.clone().unwrap_or_else(|| fresh_output_dir(&stem)));
+    let mut figure_names: Vec<&str> = Vec::new();
+    for c in &curves {
+        if !figure_names.contains(&c.figure) {
+            figure_names.push(c.figure);
+        }
+    }
+    let files: Vec<PathBuf> = match &out_dir {
+        None => Vec::new(),
+        Some(dir) => {
+            let mut f = vec![dir.join("sweep.csv"), dir.join("sweep.json")];
+            f.extend(figure_names.iter().map(|n| dir.join(format!("sweep-{n}.png"))));
+            f
+        }
+    };
+    let default_rrd = out_dir.as_ref().map(|d| d.join("sweep.rrd"));
+    if let Some(dir) = &out_dir {
+        let mut all = files.clone();
+        if args.record.rrd.is_none() && !args.record.no_rrd {
+            all.extend(default_rrd.clone());
+        }
+        prepare_output(dir, &all, args.record.force)
+            .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
+    }
+    let explicit = args.record.rrd.is_some() || args.record.connect.is_some() || args.record.spawn;
+    let sink = match &default_rrd {
+        Some(p) => args.record.sink_or(|| p.clone())?,
+        None if explicit => args.record.sink_or(|| PathBuf::from(format!("{stem}.rrd")))?,
+        None => None,
+    };
+
+    let pool = pool(args.threads)?;
+    let per_map = grid.points().map_err(Failure::input)?.len();
+    let maps: usize = curves.iter().map(|c| c.x.len()).sum::<usize>() + 1;
+    let bar = progress_bar((maps * per_map) as u64, "sweep");
+    let started = Instant::now();
+    let f1min = |params: &A3Params, g: Grid| -> Result<(f64, MapPose), Failure> {
+        let spec = MapSpec {
+            grid: g,
+            modes: 1,
+            exclude_unreachable: false,
+        };
+        let map = pool
+            .install(|| compute_map(params, &spec, &|_| Vec::new(), &|| bar.inc(1)))
+            .map_err(|e| {
+                if e.is_input() {
+                    Failure::input(anyhow::anyhow!("the sweep reaches an unusable design: {e}"))
+                } else {
+                    Failure::internal(e)
+                }
+            })?;
+        let e = map
+            .extremes()
+            .and_then(|v| v.first().copied())
+            .ok_or_else(|| Failure::internal(anyhow::anyhow!("an empty map")))?;
+        Ok((e.min_hz, e.min_at))
+    };
+    let nominal = f1min(&scenario.params, grid)?.0;
+    let mut reports = Vec::with_capacity(curves.len());
+    for c in &curves {
+        let mut points = Vec::with_capacity(c.x.len());
+        for (&x, (p, g)) in c.x.iter().zip(&c.variants) {
+            let (f, at) = f1min(p, *g)?;
+            points.push(SweepPoint {
+                x,
+                f1min_hz: f,
+                at,
+                z_mm: g.z_m * 1e3,
+            });
+        }
+        reports.push(CurveReport {
+            figure: c.figure.into(),
+            name: c.name.clone(),
+            parameter: c.parameter.clone(),
+            points,
+        });
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let report = SweepReport {
+        scenario: scenario.name.clone(),
+        grid: grid.points_per_side,
+        z_mm: grid.z_m * 1e3,
+        theta_max_deg: grid.theta_max_rad.to_degrees(),
+        elements_per_limb: scenario.params.mesh.elements_per_limb,
+        rb_rule: args.rb_rule,
+        nominal_f1min_hz: nominal,
+        curves: reports,
+    };
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(Failure::internal)?
+        );
+    } else {
+        print!("{}", table(&report, maps, per_map, elapsed));
+    }
+    let figs = figures(&report, &scenario);
+    if let Some(dir) = &out_dir {
+        write_csv(&report, &files[0]).map_err(Failure::internal)?;
+        std::fs::write(
+            &files[1],
+            serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n",
+        )
+        .map_err(|e| Failure::internal(anyhow::anyhow!("writing {}: {e}", files[1].display())))?;
+        for (i, (_, fig)) in figs.iter().enumerate() {
+            plot::sweep_png(fig, &files[2 + i], true).map_err(Failure::internal)?;
+        }
+        eprintln!("files: {}", dir.display());
+    }
+    let only: Vec<SweepFigure> = figs.into_iter().map(|(_, f)| f).collect();
+    record_with(sink, &format!("covalid sweep {}", scenario.name), |rec| {
+        record::log_metadata(rec, &scenario)?;
+        record::record_sweep(rec, &only)
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_csv(report: &SweepReport, path: &std::path::Path) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_path(path)?;
+    w.write_record([
+        "figure",
+        "curve",
+        "parameter",
+        "x",
+        "f1min_hz",
+        "theta_x_deg",
+        "theta_y_deg",
+        "z_mm",
+    ])?;
+    for c in &report.curves {
+        for p in &c.points {
+            w.write_record([
+                c.figure.clone(),
+                c.name.clone(),
+                c.parameter.clone(),
+                format!("{}", p.x),
+                format!("{:.9}", p.f1min_hz),
+                format!("{:.6}", p.at.theta_x_deg),
+                format!("{:.6}", p.at.theta_y_deg),
+                format!("{}", p.z_mm),
+            ])?;
+        }
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn table(report: &SweepReport, maps: usize, per_map: usize, seconds: f64) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: f1min over the work plane z = {} mm, theta <= {} deg ({} x {} grid, {} poses a map), n = {}",
+        report.scenario,
+        report.z_mm,
+        report.theta_max_deg,
+        report.grid,
+        report.grid,
+        per_map,
+        report.elements_per_limb
+    );
+    let _ = writeln!(s, "nominal design: f1min = {:.3} Hz", report.nominal_f1min_hz);
+    for c in &report.curves {
+        let _ = writeln!(s, "\n{} ({}), figure {}", c.name, c.parameter, c.figure);
+        let _ = writeln!(s, "{:>10}  {:>10}  {:>22}", "x", "f1min (Hz)", "at (theta_x, theta_y)");
+        for p in &c.points {
+            let _ = writeln!(
+                s,
+                "{:>10.4}  {:>10.3}  {:>22}",
+                p.x,
+                p.f1min_hz,
+                format!("({:.1}, {:.1}) deg", p.at.theta_x_deg, p.at.theta_y_deg)
+            );
+        }
+    }
+    let _ = writeln!(s, "\n{maps} maps solved in {seconds:.2} s");
+    s
+}

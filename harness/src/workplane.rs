@@ -1,0 +1,320 @@
+//! Work-plane maps and design sweeps on top of [`covalid_model::workplane`]: the poses'
+//! reachability marks, the minima and maxima, and the CSV and JSON forms the CLI writes.
+
+use std::path::{Path, PathBuf};
+
+use covalid_model::{
+    A3Params, ModelError,
+    structured::KrylovParams,
+    workplane::{self, Extremes, Grid, GridPoint},
+};
+use serde::Serialize;
+
+use crate::figures::{MapFigure, MapFigurePoint};
+
+/// What to map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapSpec {
+    /// The plane and the grid.
+    pub grid: Grid,
+    /// Lowest modes per pose.
+    pub modes: usize,
+    /// Leave marked (unreachable) poses out of the minima and maxima.
+    pub exclude_unreachable: bool,
+}
+
+/// A computed map.
+#[derive(Debug, Clone)]
+pub struct WorkPlaneMap {
+    /// What was asked.
+    pub spec: MapSpec,
+    /// The disc's grid points.
+    pub points: Vec<GridPoint>,
+    /// Per point, the lowest `modes` frequencies, Hz.
+    pub frequencies_hz: Vec<Vec<f64>>,
+    /// Per point, why it is marked unreachable (empty when it is reachable).
+    pub marks: Vec<Vec<String>>,
+}
+
+/// A pose of the map that could not be solved.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error(
+    "pose psi = {psi_deg:.3} deg, theta = {theta_deg:.3} deg, z = {z_mm} mm of the map: {source}"
+)]
+pub struct MapError {
+    /// Its precession, deg.
+    pub psi_deg: f64,
+    /// Its tilt, deg.
+    pub theta_deg: f64,
+    /// The plane's height, mm.
+    pub z_mm: f64,
+    /// What the model said.
+    pub source: ModelError,
+}
+
+impl MapError {
+    /// True when the user's input (the plane, the tilt or the scenario) is at fault rather
+    /// than the solver.
+    pub fn is_input(&self) -> bool {
+        matches!(
+            self.source,
+            ModelError::Unreachable { .. } | ModelError::InvalidParameter { .. }
+        )
+    }
+}
+
+/// Compute a map: the frequencies at every disc point in parallel on the current rayon pool,
+/// then the reachability marks.
+pub fn compute_map(
+    params: &A3Params,
+    spec: &MapSpec,
+    marker: &(dyn Fn(&GridPoint) -> Vec<String> + Sync),
+    progress: &(dyn Fn() + Sync),
+) -> Result<WorkPlaneMap, MapError> {
+    let to_error = |point: &GridPoint, source| MapError {
+        psi_deg: point.pose.psi_rad.to_degrees(),
+        theta_deg: point.pose.theta_rad.to_degrees(),
+        z_mm: point.pose.z_m * 1e3,
+        source,
+    };
+    let points = spec.grid.points().map_err(|e| MapError {
+        psi_deg: 0.0,
+        theta_deg: 0.0,
+        z_mm: spec.grid.z_m * 1e3,
+        source: e,
+    })?;
+    let frequencies_hz = workplane::frequencies(
+        params,
+        &points,
+        spec.modes,
+        &KrylovParams::default(),
+        progress,
+    )
+    .map_err(|(p, e)| to_error(&p, e))?;
+    let marks = {
+        use rayon::prelude::*;
+        points.par_iter().map(marker).collect()
+    };
+    Ok(WorkPlaneMap {
+        spec: *spec,
+        points,
+        frequencies_hz,
+        marks,
+    })
+}
+
+/// A pose of the map, in the units of scenario files and plots.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MapPose {
+    /// Precession psi, deg.
+    pub psi_deg: f64,
+    /// Tilt theta, deg.
+    pub theta_deg: f64,
+    /// theta cos psi, deg.
+    pub theta_x_deg: f64,
+    /// theta sin psi, deg.
+    pub theta_y_deg: f64,
+}
+
+impl MapPose {
+    fn of(p: &GridPoint) -> Self {
+        Self {
+            psi_deg: p.pose.psi_rad.to_degrees(),
+            theta_deg: p.pose.theta_rad.to_degrees(),
+            theta_x_deg: p.theta_x_rad.to_degrees(),
+            theta_y_deg: p.theta_y_rad.to_degrees(),
+        }
+    }
+}
+
+/// One mode's extremes over the map, as reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ModeExtremes {
+    /// Mode number, 1-based.
+    pub mode: usize,
+    /// Smallest frequency, Hz.
+    pub min_hz: f64,
+    /// Where.
+    pub min_at: MapPose,
+    /// Largest frequency, Hz.
+    pub max_hz: f64,
+    /// Where.
+    pub max_at: MapPose,
+}
+
+impl WorkPlaneMap {
+    /// Whether point `i` enters the minima and maxima.
+    pub fn included(&self, i: usize) -> bool {
+        !self.spec.exclude_unreachable || self.marks[i].is_empty()
+    }
+
+    /// Number of marked points.
+    pub fn unreachable_count(&self) -> usize {
+        self.marks.iter().filter(|m| !m.is_empty()).count()
+    }
+
+    /// Extremes of every mode (`None` for all when every point is excluded).
+    pub fn extremes(&self) -> Option<Vec<ModeExtremes>> {
+        (0..self.spec.modes)
+            .map(|j| {
+                let Extremes { min, max } =
+                    workplane::extremes(&self.frequencies_hz, j, |i| self.included(i))?;
+                Some(ModeExtremes {
+                    mode: j + 1,
+                    min_hz: min.0,
+                    min_at: MapPose::of(&self.points[min.1]),
+                    max_hz: max.0,
+                    max_at: MapPose::of(&self.points[max.1]),
+                })
+            })
+            .collect()
+    }
+
+    /// The figure data for plots and recordings.
+    pub fn figure(&self, scenario: &str) -> MapFigure {
+        MapFigure {
+            scenario: scenario.to_string(),
+            z_mm: self.spec.grid.z_m * 1e3,
+            theta_max_deg: self.spec.grid.theta_max_rad.to_degrees(),
+            grid: self.spec.grid.points_per_side,
+            points: self
+                .points
+                .iter()
+                .zip(&self.frequencies_hz)
+                .zip(&self.marks)
+                .map(|((p, f), m)| MapFigurePoint {
+                    theta_x_deg: p.theta_x_rad.to_degrees(),
+                    theta_y_deg: p.theta_y_rad.to_degrees(),
+                    frequencies_hz: f.clone(),
+                    unreachable: !m.is_empty(),
+                })
+                .collect(),
+            modes: self.spec.modes,
+        }
+    }
+
+    /// The JSON document of `covalid map --json` (and `map.json`).
+    pub fn report(&self, scenario: &str, elements_per_limb: usize) -> MapReport {
+        MapReport {
+            scenario: scenario.to_string(),
+            z_mm: self.spec.grid.z_m * 1e3,
+            theta_max_deg: self.spec.grid.theta_max_rad.to_degrees(),
+            grid: self.spec.grid.points_per_side,
+            modes: self.spec.modes,
+            elements_per_limb,
+            unreachable_count: self.unreachable_count(),
+            exclude_unreachable: self.spec.exclude_unreachable,
+            extremes: self.extremes().unwrap_or_default(),
+            points: self
+                .points
+                .iter()
+                .zip(&self.frequencies_hz)
+                .zip(&self.marks)
+                .map(|((p, f), m)| MapPointReport {
+                    pose: MapPose::of(p),
+                    frequencies_hz: f.clone(),
+                    reachable: m.is_empty(),
+                    marks: m.clone(),
+                })
+                .collect(),
+        }
+    }
+
+    /// Write the CSV form: one row per point.
+    pub fn write_csv(&self, path: &Path) -> anyhow::Result<()> {
+        let mut w = csv::Writer::from_path(path)?;
+        let mut header: Vec<String> = ["theta_x_deg", "theta_y_deg", "psi_deg", "theta_deg"]
+            .map(String::from)
+            .to_vec();
+        header.extend((1..=self.spec.modes).map(|j| format!("f{j}_hz")));
+        header.extend(["reachable".to_string(), "marks".to_string()]);
+        w.write_record(&header)?;
+        for ((p, f), m) in self.points.iter().zip(&self.frequencies_hz).zip(&self.marks) {
+            let pose = MapPose::of(p);
+            let mut row = vec![
+                format!("{:.6}", pose.theta_x_deg),
+                format!("{:.6}", pose.theta_y_deg),
+                format!("{:.6}", pose.psi_deg),
+                format!("{:.6}", pose.theta_deg),
+            ];
+            row.extend(f.iter().map(|v| format!("{v:.9}")));
+            row.push(m.is_empty().to_string());
+            row.push(m.join("; "));
+            w.write_record(&row)?;
+        }
+        w.flush()?;
+        Ok(())
+    }
+}
+
+/// `covalid map --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// Plane height, mm.
+    pub z_mm: f64,
+    /// Largest tilt, deg.
+    pub theta_max_deg: f64,
+    /// Points per side of the grid.
+    pub grid: usize,
+    /// Modes per pose.
+    pub modes: usize,
+    /// n.
+    pub elements_per_limb: usize,
+    /// Poses marked unreachable.
+    pub unreachable_count: usize,
+    /// Whether those are left out of `extremes`.
+    pub exclude_unreachable: bool,
+    /// Per mode, minimum and maximum and where.
+    pub extremes: Vec<ModeExtremes>,
+    /// Every disc point.
+    pub points: Vec<MapPointReport>,
+}
+
+/// One point of [`MapReport`].
+#[derive(Debug, Clone, Serialize)]
+pub struct MapPointReport {
+    /// Where.
+    #[serde(flatten)]
+    pub pose: MapPose,
+    /// The lowest frequencies, Hz.
+    pub frequencies_hz: Vec<f64>,
+    /// Not marked.
+    pub reachable: bool,
+    /// Why it is marked.
+    pub marks: Vec<String>,
+}
+
+/// A fresh folder `<logs>/<stem>`, `<stem>-2`, ... (under `COVALID_LOGS_DIR`, default
+/// `logs`): a map or sweep never writes into an earlier one's folder.
+pub fn fresh_output_dir(stem: &str) -> PathBuf {
+    let dir =
+        std::env::var_os("COVALID_LOGS_DIR").map_or_else(|| PathBuf::from("logs"), PathBuf::from);
+    let first = dir.join(stem);
+    if !first.exists() {
+        return first;
+    }
+    (2..)
+        .map(|k| dir.join(format!("{stem}-{k}")))
+        .find(|p| !p.exists())
+        .expect("an unused name")
+}
+
+/// Refuse to write any of `files` in `dir` that exists, unless `force`; create `dir`.
+pub fn prepare_output(dir: &Path, files: &[PathBuf], force: bool) -> Result<(), String> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(format!(
+            "--out = {}: not allowed: it exists and is not a folder",
+            dir.display()
+        ));
+    }
+    if !force && let Some(p) = files.iter().find(|p| p.exists()) {
+        return Err(format!(
+            "--out = {}: {} already exists; pass --force to replace it, or choose another folder",
+            dir.display(),
+            p.display()
+        ));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("creating {}: {e}", dir.display()))
+}
