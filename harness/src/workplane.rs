@@ -229,7 +229,12 @@ impl WorkPlaneMap {
         header.extend((1..=self.spec.modes).map(|j| format!("f{j}_hz")));
         header.extend(["reachable".to_string(), "marks".to_string()]);
         w.write_record(&header)?;
-        for ((p, f), m) in self.points.iter().zip(&self.frequencies_hz).zip(&self.marks) {
+        for ((p, f), m) in self
+            .points
+            .iter()
+            .zip(&self.frequencies_hz)
+            .zip(&self.marks)
+        {
             let pose = MapPose::of(p);
             let mut row = vec![
                 format!("{:.6}", pose.theta_x_deg),

@@ -162,7 +162,10 @@ impl Band {
             let row = &self.data[i * w + LIMB_BANDWIDTH - (i - j0)..(i + 1) * w];
             let (off, diag) = row.split_at(i - j0);
             let (done, rest) = b.split_at_mut(i);
-            let s = off.iter().zip(&done[j0..]).fold(rest[0], |s, (a, y)| s - a * y);
+            let s = off
+                .iter()
+                .zip(&done[j0..])
+                .fold(rest[0], |s, (a, y)| s - a * y);
             rest[0] = s / diag[0];
         }
     }
@@ -223,7 +226,11 @@ impl BlockArrow {
     fn reset(&mut self, elements_per_limb: usize) {
         self.dofs = DofMap { elements_per_limb };
         let len = self.dofs.limb_len();
-        for b in self.limb_stiffness.iter_mut().chain(self.limb_mass.iter_mut()) {
+        for b in self
+            .limb_stiffness
+            .iter_mut()
+            .chain(self.limb_mass.iter_mut())
+        {
             b.resize_zeroed(len);
         }
         self.coupling = [SMatrix::zeros(); 3];
@@ -396,7 +403,9 @@ impl Factor {
         let mut w: [DMatrix<f64>; 3] = std::array::from_fn(|_| DMatrix::zeros(limb, 6));
         let mut schur = a.platform_stiffness - a.platform_mass * shift;
         for l in 0..3 {
-            limbs[l].cholesky_in_place().map_err(|r| not_pd(l * limb + r))?;
+            limbs[l]
+                .cholesky_in_place()
+                .map_err(|r| not_pd(l * limb + r))?;
             for c in 0..6 {
                 let mut col = w[l].column_mut(c);
                 let col = col.as_mut_slice();
@@ -417,7 +426,9 @@ impl Factor {
         for l in 0..3 {
             let bl = &mut b[l * limb..(l + 1) * limb];
             self.limbs[l].forward(bl);
-            rhs -= self.w[l].tr_mul(&DVector::from_column_slice(bl)).fixed_rows::<6>(0);
+            rhs -= self.w[l]
+                .tr_mul(&DVector::from_column_slice(bl))
+                .fixed_rows::<6>(0);
         }
         let xp = self.schur.solve(&rhs);
         b[p..p + 6].copy_from_slice(xp.as_slice());
@@ -501,7 +512,8 @@ impl Workspace {
 /// A fixed, pose-independent start block: entries of a xorshift sequence in [-1, 1), so no
 /// start vector is orthogonal to a mode by the mechanism's symmetry.
 fn start_vector(n: usize, column: usize, out: &mut [f64]) {
-    let mut s: u64 = 0x9E37_79B9_7F4A_7C15 ^ (column as u64 + 1).wrapping_mul(0xD1B5_4A32_D192_ED03);
+    let mut s: u64 =
+        0x9E37_79B9_7F4A_7C15 ^ (column as u64 + 1).wrapping_mul(0xD1B5_4A32_D192_ED03);
     for v in out.iter_mut().take(n) {
         s ^= s << 13;
         s ^= s >> 7;
@@ -616,7 +628,11 @@ pub fn solve_lowest(
             let mut order: Vec<usize> = (0..dim).collect();
             // Largest mu first: the lowest frequencies.
             order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
-            let ritz: Vec<f64> = order.iter().take(modes).map(|&j| eig.eigenvalues[j]).collect();
+            let ritz: Vec<f64> = order
+                .iter()
+                .take(modes)
+                .map(|&j| eig.eigenvalues[j])
+                .collect();
             // The residuals cost a product with M each: look at them only once the Ritz values
             // have settled to `tolerance` relative between blocks (Ritz values converge as the
             // residual squared, so the residuals are then near sqrt(tolerance) and falling).
@@ -697,7 +713,11 @@ mod tests {
         factor.solve_in_place(&mut x);
         let x = DVector::from_vec(x);
         let r = &k * &x - DVector::from_vec(b);
-        assert!(r.norm() <= 1e-13 * k.norm() * x.norm(), "residual {}", r.norm());
+        assert!(
+            r.norm() <= 1e-13 * k.norm() * x.norm(),
+            "residual {}",
+            r.norm()
+        );
     }
 
     /// A band with a negative pivot is refused, naming the row.

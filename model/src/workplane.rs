@@ -112,8 +112,8 @@ pub fn frequencies(
     let mut settings = *settings;
     if settings.shift == 0.0 {
         let mut ws = Workspace::new(params.mesh.elements_per_limb);
-        let probe = lowest_modes(params, &first.pose, 1, &settings, &mut ws)
-            .map_err(|e| (*first, e))?;
+        let probe =
+            lowest_modes(params, &first.pose, 1, &settings, &mut ws).map_err(|e| (*first, e))?;
         settings.shift = 0.7 * probe.eigenvalues[0];
     }
     let settings = &settings;

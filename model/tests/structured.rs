@@ -52,7 +52,10 @@ fn block_assembly_equals_the_dense_assembly() {
             let reference = assemble(&params, &pose).unwrap();
             let dk = (&k - &reference.stiffness).amax() / reference.stiffness.amax();
             let dm = (&m - &reference.mass).amax() / reference.mass.amax();
-            assert!(dk <= 1e-13 && dm <= 1e-13, "{name} {pose:?}: dK {dk:e}, dM {dm:e}");
+            assert!(
+                dk <= 1e-13 && dm <= 1e-13,
+                "{name} {pose:?}: dK {dk:e}, dM {dm:e}"
+            );
         }
     }
 }
@@ -71,8 +74,8 @@ fn lowest_modes_match_the_dense_solution() {
                 let fast = lowest_modes(&params, &pose, k, &KrylovParams::default(), &mut ws)
                     .unwrap_or_else(|e| panic!("{name} {pose:?} K={k}: {e}"));
                 let a = assemble(&params, &pose).unwrap();
-                let dense = modal::solve(&a.stiffness, &a.mass, &ModalParams { modes: k + 1 })
-                    .unwrap();
+                let dense =
+                    modal::solve(&a.stiffness, &a.mass, &ModalParams { modes: k + 1 }).unwrap();
                 for j in 0..k {
                     let (f, g) = (fast.frequencies_hz[j], dense.frequencies_hz[j]);
                     assert!(

@@ -125,7 +125,8 @@ pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
         grid.points_per_side
     );
     // Every output is checked before any work is done.
-    let out_dir = (!args.no_files).then(|| args.out.clone().unwrap_or_else(|| fresh_output_dir(&stem)));
+    let out_dir =
+        (!args.no_files).then(|| args.out.clone().unwrap_or_else(|| fresh_output_dir(&stem)));
     let files: Vec<PathBuf> = match &out_dir {
         None => Vec::new(),
         Some(dir) => {
@@ -140,13 +141,16 @@ pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
         if args.record.rrd.is_none() && !args.record.no_rrd {
             all.extend(default_rrd.clone());
         }
-        prepare_output(dir, &all, args.record.force).map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
+        prepare_output(dir, &all, args.record.force)
+            .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
     }
     let explicit = args.record.rrd.is_some() || args.record.connect.is_some() || args.record.spawn;
     let sink = match &default_rrd {
         Some(p) => args.record.sink_or(|| p.clone())?,
         // --no-files: a recording only where a flag sends it (the default is then unused).
-        None if explicit => args.record.sink_or(|| PathBuf::from(format!("{stem}.rrd")))?,
+        None if explicit => args
+            .record
+            .sink_or(|| PathBuf::from(format!("{stem}.rrd")))?,
         None => None,
     };
 
@@ -176,7 +180,10 @@ pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
             serde_json::to_string_pretty(&report).map_err(Failure::internal)?
         );
     } else {
-        print!("{}", table(&scenario, &map, pool.current_num_threads(), elapsed));
+        print!(
+            "{}",
+            table(&scenario, &map, pool.current_num_threads(), elapsed)
+        );
     }
     if let Some(dir) = &out_dir {
         map.write_csv(&files[0]).map_err(Failure::internal)?;
@@ -230,9 +237,15 @@ fn table(scenario: &Scenario, map: &WorkPlaneMap, threads: usize, seconds: f64) 
                     "{:>5}  {:>10.3}  {:>22}  {:>10.3}  {:>22}",
                     format!("f{}", e.mode),
                     e.min_hz,
-                    format!("({:.1}, {:.1}) deg", e.min_at.theta_x_deg, e.min_at.theta_y_deg),
+                    format!(
+                        "({:.1}, {:.1}) deg",
+                        e.min_at.theta_x_deg, e.min_at.theta_y_deg
+                    ),
                     e.max_hz,
-                    format!("({:.1}, {:.1}) deg", e.max_at.theta_x_deg, e.max_at.theta_y_deg),
+                    format!(
+                        "({:.1}, {:.1}) deg",
+                        e.max_at.theta_x_deg, e.max_at.theta_y_deg
+                    ),
                 );
             }
         }

@@ -37,10 +37,7 @@ impl RecordArgs {
 
     /// As [`Self::sink`], with the default file `default` when no flag says otherwise
     /// (`None`: no recording unless a flag asks for one).
-    pub fn sink_or(
-        &self,
-        default: impl FnOnce() -> PathBuf,
-    ) -> Result<Option<Sink>, Failure> {
+    pub fn sink_or(&self, default: impl FnOnce() -> PathBuf) -> Result<Option<Sink>, Failure> {
         if self.no_rrd {
             return Ok(None);
         }

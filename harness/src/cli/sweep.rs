@@ -199,7 +199,9 @@ fn curves(scenario: &Scenario, base_grid: Grid, args: &SweepArgs) -> Result<Vec<
             )));
         }
         let n = args.rb_steps as usize;
-        let x: Vec<f64> = (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+            .collect();
         let rb0 = base.geometry.rb_m;
         let variants = x
             .iter()
@@ -217,7 +219,12 @@ fn curves(scenario: &Scenario, base_grid: Grid, args: &SweepArgs) -> Result<Vec<
             .collect();
         out.push(Curve {
             figure: "rb",
-            name: format!("r_b ({} rule)", args.rb_rule.to_possible_value().map_or_else(String::new, |v| v.get_name().to_owned())),
+            name: format!(
+                "r_b ({} rule)",
+                args.rb_rule
+                    .to_possible_value()
+                    .map_or_else(String::new, |v| v.get_name().to_owned())
+            ),
             parameter: "geometry.rb_mm".into(),
             x,
             variants,
@@ -228,20 +235,27 @@ fn curves(scenario: &Scenario, base_grid: Grid, args: &SweepArgs) -> Result<Vec<
     } else {
         Vec::new()
     };
-    let lambda_curve = |figure: &'static str, name: String, parameter: String, ps: Vec<Parameter>| {
-        Curve {
+    let lambda_curve =
+        |figure: &'static str, name: String, parameter: String, ps: Vec<Parameter>| Curve {
             figure,
             name,
             parameter,
             x: lam.clone(),
-            variants: lam.iter().map(|&l| (scaled(&base, &ps, l), base_grid)).collect(),
-        }
-    };
+            variants: lam
+                .iter()
+                .map(|&l| (scaled(&base, &ps, l), base_grid))
+                .collect(),
+        };
     const COMPONENTS: [&str; 3] = ["short_axis", "long_axis", "cross_axis"];
     const AXES: [&str; 3] = ["x", "y", "z"];
     if want(SweepKind::Joints) {
         let s_all: Vec<Parameter> = (0..3u8)
-            .flat_map(|c| (0..3u8).map(move |a| Parameter::SJoint { component: c, axis: a }))
+            .flat_map(|c| {
+                (0..3u8).map(move |a| Parameter::SJoint {
+                    component: c,
+                    axis: a,
+                })
+            })
             .collect();
         let r_all: Vec<Parameter> = (0..3u8)
             .flat_map(|a| {
@@ -251,8 +265,18 @@ fn curves(scenario: &Scenario, base_grid: Grid, args: &SweepArgs) -> Result<Vec<
                 ]
             })
             .collect();
-        out.push(lambda_curve("joints", "all S joints".into(), "s_joint.*".into(), s_all));
-        out.push(lambda_curve("joints", "all R joints".into(), "r_joint.*".into(), r_all));
+        out.push(lambda_curve(
+            "joints",
+            "all S joints".into(),
+            "s_joint.*".into(),
+            s_all,
+        ));
+        out.push(lambda_curve(
+            "joints",
+            "all R joints".into(),
+            "r_joint.*".into(),
+            r_all,
+        ));
     }
     if want(SweepKind::SComponents) {
         for (a, axis) in AXES.iter().enumerate() {
@@ -299,13 +323,19 @@ fn figures(report: &SweepReport, scenario: &Scenario) -> Vec<(String, SweepFigur
                 .collect();
             let (title, x_label, log_x, reference_x) = match name {
                 "rb" => (
-                    format!("{}: f1min against the base radius r_b ({:?} rule)", scenario.name, report.rb_rule),
+                    format!(
+                        "{}: f1min against the base radius r_b ({:?} rule)",
+                        scenario.name, report.rb_rule
+                    ),
                     "r_b (mm)".to_string(),
                     false,
                     Some(scenario.params.geometry.rb_m * 1e3),
                 ),
                 "joints" => (
-                    format!("{}: f1min against a scale lambda on the joint stiffness", scenario.name),
+                    format!(
+                        "{}: f1min against a scale lambda on the joint stiffness",
+                        scenario.name
+                    ),
                     "lambda".to_string(),
                     true,
                     Some(1.0),
@@ -348,7 +378,8 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
         .to_possible_value()
         .map_or_else(String::new, |v| v.get_name().to_owned());
     let stem = format!("{}-sweep-{kind}", scenario.name);
-    let out_dir = (!args.no_files).then(|| args.out.clone().unwrap_or_else(|| fresh_output_dir(&stem)));
+    let out_dir =
+        (!args.no_files).then(|| args.out.clone().unwrap_or_else(|| fresh_output_dir(&stem)));
     let mut figure_names: Vec<&str> = Vec::new();
     for c in &curves {
         if !figure_names.contains(&c.figure) {
@@ -359,7 +390,11 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
         None => Vec::new(),
         Some(dir) => {
             let mut f = vec![dir.join("sweep.csv"), dir.join("sweep.json")];
-            f.extend(figure_names.iter().map(|n| dir.join(format!("sweep-{n}.png"))));
+            f.extend(
+                figure_names
+                    .iter()
+                    .map(|n| dir.join(format!("sweep-{n}.png"))),
+            );
             f
         }
     };
@@ -375,7 +410,9 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let explicit = args.record.rrd.is_some() || args.record.connect.is_some() || args.record.spawn;
     let sink = match &default_rrd {
         Some(p) => args.record.sink_or(|| p.clone())?,
-        None if explicit => args.record.sink_or(|| PathBuf::from(format!("{stem}.rrd")))?,
+        None if explicit => args
+            .record
+            .sink_or(|| PathBuf::from(format!("{stem}.rrd")))?,
         None => None,
     };
 
@@ -510,10 +547,18 @@ fn table(report: &SweepReport, maps: usize, per_map: usize, seconds: f64) -> Str
         per_map,
         report.elements_per_limb
     );
-    let _ = writeln!(s, "nominal design: f1min = {:.3} Hz", report.nominal_f1min_hz);
+    let _ = writeln!(
+        s,
+        "nominal design: f1min = {:.3} Hz",
+        report.nominal_f1min_hz
+    );
     for c in &report.curves {
         let _ = writeln!(s, "\n{} ({}), figure {}", c.name, c.parameter, c.figure);
-        let _ = writeln!(s, "{:>10}  {:>10}  {:>22}", "x", "f1min (Hz)", "at (theta_x, theta_y)");
+        let _ = writeln!(
+            s,
+            "{:>10}  {:>10}  {:>22}",
+            "x", "f1min (Hz)", "at (theta_x, theta_y)"
+        );
         for p in &c.points {
             let _ = writeln!(
                 s,

@@ -1,0 +1,216 @@
+//! `covalid map` and `covalid sweep` as a user runs them: what they compute (held to the dense
+//! FE solution and to physics), what they write, and how they refuse bad input.
+
+mod common;
+
+use common::covalid_in;
+use covalid_model::{A3Params, ModalParams, Pose, analyze};
+use serde_json::Value;
+
+fn json(out: &std::process::Output) -> Value {
+    assert!(
+        out.status.success(),
+        "exit {:?}: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+}
+
+fn f64s(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// An 11 x 11 grid keeps the 81 points with i^2 + j^2 <= 25 (i, j = -5..5; Gauss's circle
+/// count), every frequency is the dense FE solution's at that pose, and the reported extremes
+/// are the extremes of the points.
+#[test]
+fn map_points_are_the_fe_frequencies() {
+    let logs = tempfile::tempdir().unwrap();
+    let out = covalid_in(
+        &[
+            "map",
+            "--grid",
+            "11",
+            "--modes",
+            "3",
+            "--json",
+            "--no-files",
+        ],
+        logs.path(),
+    );
+    let doc = json(&out);
+    let points = doc["points"].as_array().unwrap();
+    assert_eq!(points.len(), 81);
+    assert_eq!(doc["grid"], 11);
+    let params = A3Params::prototype();
+    for (k, p) in points.iter().enumerate() {
+        let (psi, theta) = (
+            p["psi_deg"].as_f64().unwrap(),
+            p["theta_deg"].as_f64().unwrap(),
+        );
+        let (tx, ty) = (
+            p["theta_x_deg"].as_f64().unwrap(),
+            p["theta_y_deg"].as_f64().unwrap(),
+        );
+        // The plot coordinates are theta (cos psi, sin psi) (spec §1).
+        assert!((tx - theta * psi.to_radians().cos()).abs() < 1e-9);
+        assert!((ty - theta * psi.to_radians().sin()).abs() < 1e-9);
+        assert!(theta <= 40.0 + 1e-9);
+        let f = f64s(&p["frequencies_hz"]);
+        // Every seventh point against the dense path (all 81 take a few seconds unoptimised).
+        if k % 7 == 0 {
+            let dense = analyze(
+                &params,
+                &Pose::from_deg_mm(psi, theta, 775.0),
+                &ModalParams { modes: 3 },
+            )
+            .unwrap();
+            for j in 0..3 {
+                let g = dense.modes.frequencies_hz[j];
+                // Both solvers are accurate to about 1e-12 relative (model/tests/structured.rs);
+                // the JSON carries full precision.
+                assert!(
+                    ((f[j] - g) / g).abs() < 1e-9,
+                    "point {k} mode {j}: {} vs {g}",
+                    f[j]
+                );
+            }
+        }
+    }
+    for e in doc["extremes"].as_array().unwrap() {
+        let j = e["mode"].as_u64().unwrap() as usize - 1;
+        let values: Vec<f64> = points
+            .iter()
+            .map(|p| f64s(&p["frequencies_hz"])[j])
+            .collect();
+        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(e["min_hz"].as_f64().unwrap(), min);
+        assert_eq!(e["max_hz"].as_f64().unwrap(), max);
+    }
+}
+
+/// The default run writes its CSV, JSON, PNGs and recording into a fresh folder under the logs
+/// folder, and a second run does not reuse it.
+#[test]
+fn map_writes_every_output_and_never_reuses_a_folder() {
+    let logs = tempfile::tempdir().unwrap();
+    for (run, folder) in [
+        (1, "a3-prototype-map-z775-theta40-grid9"),
+        (2, "a3-prototype-map-z775-theta40-grid9-2"),
+    ] {
+        let out = covalid_in(&["map", "--grid", "9"], logs.path());
+        assert!(
+            out.status.success(),
+            "run {run}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let dir = logs.path().join(folder);
+        for f in ["map.csv", "map.json", "map-f1.png", "map-f2.png", "map.rrd"] {
+            let meta = std::fs::metadata(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+            assert!(meta.len() > 0, "{f} is empty");
+        }
+        let png = std::fs::read(dir.join("map-f1.png")).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        let csv = std::fs::read_to_string(dir.join("map.csv")).unwrap();
+        // 9 x 9 grid: i^2 + j^2 <= 16 for i, j = -4..4 keeps 49 points, plus the header.
+        assert_eq!(csv.lines().count(), 50);
+        assert!(csv.starts_with("theta_x_deg,theta_y_deg,psi_deg,theta_deg,f1_hz,f2_hz,reachable"));
+    }
+}
+
+/// Bad input exits with code 2 and names the flag, the value and what is allowed; an existing
+/// output is not replaced without --force.
+#[test]
+fn map_refuses_bad_input_and_keeps_existing_files() {
+    let logs = tempfile::tempdir().unwrap();
+    for (args, needle) in [
+        (
+            vec!["map", "--theta-max", "95", "--no-files"],
+            "--theta-max = 95",
+        ),
+        (vec!["map", "--z", "2000", "--no-files"], "--z = 2000"),
+        (vec!["map", "--z", "1140", "--no-files"], "unreachable"),
+        (vec!["map", "--grid", "1", "--no-files"], "--grid"),
+        (vec!["map", "--modes", "0", "--no-files"], "--modes"),
+        (
+            vec!["sweep", "--lambda-min", "0", "--no-files"],
+            "--lambda-min = 0",
+        ),
+        (
+            vec!["sweep", "--rb-min", "400", "--rb-max", "300", "--no-files"],
+            "--rb-min = 400",
+        ),
+    ] {
+        let out = covalid_in(&args, logs.path());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    let dir = logs.path().join("mine");
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::write(dir.join("map.csv"), "my own data").unwrap();
+    let out = covalid_in(
+        &["map", "--grid", "5", "--out", dir.to_str().unwrap()],
+        logs.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("map.csv")).unwrap(),
+        "my own data"
+    );
+}
+
+/// f1min against a stiffness scale: stiffer joints can only raise the frequencies (Rayleigh's
+/// quotient is monotone in K), the curve passes through the nominal design at lambda = 1, and
+/// f1min is the minimum of the map on the same grid.
+#[test]
+fn sweep_is_monotone_in_stiffness_and_meets_the_map() {
+    let logs = tempfile::tempdir().unwrap();
+    let out = covalid_in(
+        &[
+            "sweep",
+            "--kind",
+            "joints",
+            "--grid",
+            "7",
+            "--lambda-steps",
+            "4",
+            "--json",
+            "--no-files",
+        ],
+        logs.path(),
+    );
+    let doc = json(&out);
+    let nominal = doc["nominal_f1min_hz"].as_f64().unwrap();
+    let curves = doc["curves"].as_array().unwrap();
+    assert_eq!(curves.len(), 2);
+    for c in curves {
+        let pts = c["points"].as_array().unwrap();
+        // 4 log-spaced values from 0.1 to 5, and lambda = 1 added.
+        assert_eq!(pts.len(), 5);
+        let f: Vec<f64> = pts
+            .iter()
+            .map(|p| p["f1min_hz"].as_f64().unwrap())
+            .collect();
+        for w in f.windows(2) {
+            assert!(w[1] > w[0], "{}: not increasing: {f:?}", c["name"]);
+        }
+        let at_one = pts
+            .iter()
+            .find(|p| p["x"].as_f64().unwrap() == 1.0)
+            .expect("lambda = 1 is in the sweep");
+        assert_eq!(at_one["f1min_hz"].as_f64().unwrap(), nominal);
+    }
+    let map = json(&covalid_in(
+        &["map", "--grid", "7", "--modes", "1", "--json", "--no-files"],
+        logs.path(),
+    ));
+    assert_eq!(map["extremes"][0]["min_hz"].as_f64().unwrap(), nominal);
+}
