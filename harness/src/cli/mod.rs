@@ -7,6 +7,7 @@ mod check;
 mod modes;
 mod record_args;
 pub mod run;
+mod sensitivity;
 
 use std::process::ExitCode;
 
@@ -55,6 +56,8 @@ enum Command {
     Run(run::RunArgs),
     /// Every scenario under a folder, at every pose it lists.
     Check(check::CheckArgs),
+    /// Eq. 15 sensitivities of the lowest frequencies to every scalar scenario parameter.
+    Sensitivity(sensitivity::SensitivityArgs),
 }
 
 /// Run the command line; the process's exit code.
@@ -64,6 +67,7 @@ pub fn main() -> ExitCode {
         Some(Command::Modes(args)) => modes::run(&args),
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Check(args)) => check::run(&args),
+        Some(Command::Sensitivity(args)) => sensitivity::run(&args),
         None => run::run(&run::RunArgs::default()),
     };
     match result {

@@ -1,0 +1,347 @@
+//! `covalid sensitivity`: Eq. 15 (with the spec's correction) for the lowest K frequencies at
+//! each pose, to every scalar parameter of the scenario, in the units the scenario file uses.
+//!
+//! The numbers come from `covalid_model::sensitivity::sensitivity_table` (SI); this file names
+//! each parameter by its TOML field, converts to the field's unit and prints.
+
+use std::{fmt::Write as _, io::Write as _, process::ExitCode};
+
+use anyhow::Context;
+use covalid_model::{
+    ModelError,
+    params::{N_PER_UM, NM_PER_URAD},
+    sensitivity::{DEGENERACY_TOLERANCE, Parameter, SensitivityTable, sensitivity_table},
+};
+use serde::Serialize;
+
+use super::{Failure, parse_pose};
+use crate::scenario::{self, PoseSpec, Scenario};
+
+/// The most modes `--modes` allows: the table is for the lowest few.
+pub const MAX_MODES: u32 = 12;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct SensitivityArgs {
+    /// Scenario: a built-in name, a TOML file, or a name under ./scenarios/.
+    #[arg(default_value = "a3-prototype")]
+    pub scenario: String,
+    /// Pose as PSI_DEG,THETA_DEG,Z_MM; repeat for several [default: the scenario's poses].
+    #[arg(long, value_name = "PSI_DEG,THETA_DEG,Z_MM", value_parser = parse_pose, allow_hyphen_values = true)]
+    pub pose: Vec<PoseSpec>,
+    /// Number of lowest modes K (1 to 12).
+    #[arg(long, value_name = "K", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=MAX_MODES as i64))]
+    pub modes: u32,
+    /// Only this parameter, by its scenario field (e.g. geometry.rb_mm,
+    /// s_joint.short_axis.x_n_per_um); repeat for several [default: all 32].
+    #[arg(long = "parameter", value_name = "FIELD")]
+    pub parameters: Vec<String>,
+    /// Print one JSON object instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A model parameter as the scenario file writes it.
+struct Field {
+    /// The TOML field path, e.g. `s_joint.short_axis.x_n_per_um`.
+    path: String,
+    /// The unit the file uses for it.
+    unit: &'static str,
+    /// SI units per one of the file's units (1e-3 m per mm, ...).
+    si_per_unit: f64,
+}
+
+fn field(p: Parameter) -> Field {
+    use Parameter::*;
+    let xyz = |a: u8| ["x", "y", "z"][a as usize];
+    let (path, unit, si_per_unit) = match p {
+        Rp => ("geometry.rp_mm".to_string(), "mm", 1e-3),
+        Rb => ("geometry.rb_mm".into(), "mm", 1e-3),
+        LimbLength => ("geometry.limb_length_mm".into(), "mm", 1e-3),
+        W1 => ("section.w1_mm".into(), "mm", 1e-3),
+        W2 => ("section.w2_mm".into(), "mm", 1e-3),
+        H1 => ("section.h1_mm".into(), "mm", 1e-3),
+        H2 => ("section.h2_mm".into(), "mm", 1e-3),
+        YoungsModulus => ("material.youngs_modulus_gpa".into(), "GPa", 1e9),
+        PoissonRatio => ("material.poisson_ratio".into(), "1", 1.0),
+        Density => ("material.density_kg_per_m3".into(), "kg/m^3", 1.0),
+        Ms => ("masses.ms_kg".into(), "kg", 1.0),
+        Mr => ("masses.mr_kg".into(), "kg", 1.0),
+        Mc => ("masses.mc_kg".into(), "kg", 1.0),
+        PlatformMass => ("platform.mass_kg".into(), "kg", 1.0),
+        Ipu0 => ("platform.ipu0_kg_m2".into(), "kg m^2", 1.0),
+        Ipv0 => ("platform.ipv0_kg_m2".into(), "kg m^2", 1.0),
+        Ipw0 => ("platform.ipw0_kg_m2".into(), "kg m^2", 1.0),
+        SJoint { component, axis } => (
+            format!(
+                "s_joint.{}_axis.{}_n_per_um",
+                ["short", "long", "cross"][component as usize],
+                xyz(axis)
+            ),
+            "N/um",
+            N_PER_UM,
+        ),
+        RJointTranslational { axis } => (
+            format!("r_joint.translational.{}_n_per_um", xyz(axis)),
+            "N/um",
+            N_PER_UM,
+        ),
+        RJointRotational { axis } => (
+            format!("r_joint.rotational.{}_nm_per_urad", xyz(axis)),
+            "N.m/urad",
+            NM_PER_URAD,
+        ),
+    };
+    Field {
+        path,
+        unit,
+        si_per_unit,
+    }
+}
+
+/// The parameters `--parameter` names (by field, or by the model's name), in
+/// `Parameter::all()` order, each once; all of them when none is named.
+fn select(names: &[String]) -> Result<Vec<Parameter>, Failure> {
+    let all = Parameter::all();
+    if names.is_empty() {
+        return Ok(all);
+    }
+    let mut wanted = Vec::new();
+    for name in names {
+        let found = all
+            .iter()
+            .find(|p| field(**p).path == *name || p.name() == *name)
+            .ok_or_else(|| {
+                let fields: Vec<String> = all.iter().map(|p| field(*p).path).collect();
+                Failure::input(anyhow::anyhow!(
+                    "--parameter = '{name}' is not allowed: one of the scenario fields {}",
+                    fields.join(", ")
+                ))
+            })?;
+        wanted.push(*found);
+    }
+    Ok(all.into_iter().filter(|p| wanted.contains(p)).collect())
+}
+
+/// A value converted between units, with the 1e-16 relative noise of the conversion rounded
+/// off (12 significant digits), so that 0.314 m prints as the file's 314 mm.
+fn tidy(x: f64) -> f64 {
+    format!("{x:.11e}").parse().unwrap_or(x)
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    scenario: String,
+    poses: Vec<PoseReport>,
+}
+
+#[derive(Debug, Serialize)]
+struct PoseReport {
+    psi_deg: f64,
+    theta_deg: f64,
+    z_mm: f64,
+    /// The K lowest frequencies, Hz, ascending.
+    frequencies_hz: Vec<f64>,
+    /// Degenerate clusters among them, as 1-based mode numbers (a cluster may include a mode
+    /// past K); empty when every mode is simple.
+    degenerate_clusters: Vec<Vec<usize>>,
+    parameters: Vec<ParameterReport>,
+}
+
+#[derive(Debug, Serialize)]
+struct ParameterReport {
+    /// The scenario field, e.g. `geometry.rb_mm`.
+    field: String,
+    /// The model's name for it (`covalid_model::sensitivity::Parameter::name`).
+    model_name: String,
+    /// The field's unit.
+    unit: &'static str,
+    /// Its value in the scenario, in `unit`.
+    value: f64,
+    /// Per mode: df_j/dv, Hz per `unit`; for a degenerate mode, of the cluster's mean.
+    dfreq_per_unit: Vec<f64>,
+    /// Per mode: (v / f_j) df_j/dv, dimensionless; 0 where v = 0.
+    elasticity: Vec<f64>,
+    /// Per mode: whether the mode is degenerate (then the value is the cluster mean's).
+    degenerate: Vec<bool>,
+}
+
+fn pose_report(pose: &PoseSpec, table: &SensitivityTable) -> PoseReport {
+    let parameters = table
+        .sensitivities
+        .iter()
+        .map(|s| {
+            let f = field(s.parameter);
+            ParameterReport {
+                model_name: s.parameter.name(),
+                unit: f.unit,
+                value: tidy(s.value / f.si_per_unit),
+                dfreq_per_unit: s.dfreq_hz.iter().map(|d| d * f.si_per_unit).collect(),
+                elasticity: s
+                    .dfreq_hz
+                    .iter()
+                    .zip(&table.cluster_mean_hz)
+                    .map(|(d, f_ref)| {
+                        if s.value == 0.0 {
+                            0.0
+                        } else {
+                            s.value * d / f_ref
+                        }
+                    })
+                    .collect(),
+                degenerate: table.degenerate.clone(),
+                field: f.path,
+            }
+        })
+        .collect();
+    let mut degenerate_clusters: Vec<Vec<usize>> = Vec::new();
+    for c in &table.clusters {
+        let modes: Vec<usize> = (c.start + 1..=c.end).collect();
+        if c.len() > 1 && degenerate_clusters.last() != Some(&modes) {
+            degenerate_clusters.push(modes);
+        }
+    }
+    PoseReport {
+        psi_deg: pose.psi_deg,
+        theta_deg: pose.theta_deg,
+        z_mm: pose.z_mm,
+        frequencies_hz: table.frequencies_hz.clone(),
+        degenerate_clusters,
+        parameters,
+    }
+}
+
+pub fn run(args: &SensitivityArgs) -> Result<ExitCode, Failure> {
+    let scenario = scenario::load(&args.scenario).map_err(Failure::input)?;
+    let parameters = select(&args.parameters)?;
+    let poses = if args.pose.is_empty() {
+        scenario.poses.clone()
+    } else {
+        args.pose
+            .iter()
+            .map(|p| scenario::validate_cli_pose(&scenario, *p))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(Failure::input)?
+    };
+    let mut reports = Vec::with_capacity(poses.len());
+    for pose in &poses {
+        let table = sensitivity_table(
+            &scenario.params,
+            &pose.to_pose(),
+            args.modes as usize,
+            &parameters,
+        )
+        .map_err(|e| match e {
+            ModelError::Unreachable { .. } | ModelError::InvalidParameter { .. } => {
+                Failure::input(e)
+            }
+            other => Failure::internal(other),
+        })?;
+        reports.push(pose_report(pose, &table));
+    }
+    let report = Report {
+        scenario: scenario.name.clone(),
+        poses: reports,
+    };
+    let text = if args.json {
+        let mut text = serde_json::to_string_pretty(&report)
+            .context("serialising the report")
+            .map_err(Failure::internal)?;
+        text.push('\n');
+        text
+    } else {
+        tables(&scenario, &report)
+    };
+    // A reader that stops early (`| head`) is not an error.
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            return Err(Failure::internal(
+                anyhow::Error::new(e).context("writing to stdout"),
+            ));
+        }
+        _ => {}
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// An elasticity to 4 decimals, without a sign when it rounds to zero.
+fn elasticity_cell(x: f64) -> String {
+    let text = format!("{x:+.4}");
+    if text[1..] == *"0.0000" {
+        "0.0000".into()
+    } else {
+        text
+    }
+}
+
+/// The report as tables for people, one a pose. (`write!` to a `String` cannot fail.)
+fn tables(scenario: &Scenario, r: &Report) -> String {
+    let mut out = String::new();
+    for (i, pose) in r.poses.iter().enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
+        let _ = writeln!(
+            out,
+            "{}: psi {} deg, theta {} deg, z {} mm",
+            r.scenario, pose.psi_deg, pose.theta_deg, pose.z_mm
+        );
+        let freqs: Vec<String> = pose
+            .frequencies_hz
+            .iter()
+            .enumerate()
+            .map(|(j, f)| format!("f{} {f:.3} Hz", j + 1))
+            .collect();
+        let _ = writeln!(out, "{}\n", freqs.join(", "));
+        let width = pose
+            .parameters
+            .iter()
+            .map(|p| p.field.len())
+            .max()
+            .unwrap_or(5)
+            .max(5);
+        let _ = write!(out, "{:<width$} {:>9}  {:<8}", "field", "value", "unit");
+        for j in 1..=pose.frequencies_hz.len() {
+            let _ = write!(out, " {:>11} {:>9}", format!("df{j}/dv"), format!("S{j}"));
+        }
+        out.push('\n');
+        for p in &pose.parameters {
+            let mut line = format!("{:<width$} {:>9}  {:<8}", p.field, p.value, p.unit);
+            for j in 0..p.dfreq_per_unit.len() {
+                let mark = if p.degenerate[j] { "*" } else { " " };
+                let _ = write!(
+                    line,
+                    " {:>+10.3e}{mark} {:>8}{mark}",
+                    p.dfreq_per_unit[j],
+                    elasticity_cell(p.elasticity[j])
+                );
+            }
+            let _ = writeln!(out, "{}", line.trim_end());
+        }
+        for c in &pose.degenerate_clusters {
+            let modes: Vec<String> = c.iter().map(|m| m.to_string()).collect();
+            let names: Vec<String> = c.iter().map(|m| format!("f{m}")).collect();
+            let _ = writeln!(
+                out,
+                "* modes {} are degenerate (within {DEGENERACY_TOLERANCE:e} relative): none of \
+                 them has a derivative of its own; * marks the derivative of their mean \
+                 ({}) / {}.",
+                modes.join(", "),
+                names.join(" + "),
+                c.len()
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "\ndf/dv: Hz per unit of the field as the scenario file writes it. S = (v / f) df/dv: \
+         the relative change of f per relative change of v (0 where v = 0, e.g. masses.mc_kg = 0)."
+    );
+    if scenario.params.r_joint.free_about_revolute_axis {
+        let _ = writeln!(
+            out,
+            "r_joint.free_about_revolute_axis = true: r_joint.rotational.x_nm_per_urad is not \
+             used, its sensitivity is 0."
+        );
+    }
+    out
+}
