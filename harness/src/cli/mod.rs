@@ -8,6 +8,7 @@ mod map;
 mod modes;
 mod record_args;
 pub mod run;
+mod sensitivity;
 mod sweep;
 
 use std::process::ExitCode;
@@ -61,6 +62,8 @@ enum Command {
     Map(map::MapArgs),
     /// f1min over the work plane against r_b, joint stiffness scales (Figs. 9 to 11).
     Sweep(sweep::SweepArgs),
+    /// Eq. 15 sensitivities of the lowest frequencies to every scalar scenario parameter.
+    Sensitivity(sensitivity::SensitivityArgs),
 }
 
 /// Run the command line; the process's exit code.
@@ -72,6 +75,7 @@ pub fn main() -> ExitCode {
         Some(Command::Check(args)) => check::run(&args),
         Some(Command::Map(args)) => map::run(&args),
         Some(Command::Sweep(args)) => sweep::run(&args),
+        Some(Command::Sensitivity(args)) => sensitivity::run(&args),
         None => run::run(&run::RunArgs::default()),
     };
     match result {
