@@ -87,7 +87,7 @@ pub fn compute_map(
         params,
         &points,
         spec.modes,
-        &KrylovParams::default(),
+        &KrylovParams::frequencies_only(),
         progress,
     )
     .map_err(|(p, e)| to_error(&p, e))?;

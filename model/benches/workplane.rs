@@ -48,7 +48,7 @@ fn dense_map(params: &A3Params, points: &[GridPoint]) -> Vec<Vec<f64>> {
 fn map(c: &mut Criterion) {
     let params = A3Params::prototype();
     let points = grid_points();
-    let settings = KrylovParams::default();
+    let settings = KrylovParams::frequencies_only();
     let mut group = c.benchmark_group("map");
     // The baseline takes seconds per map: ten samples are enough for a median.
     group.sample_size(10);

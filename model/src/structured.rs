@@ -447,7 +447,7 @@ impl Factor {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KrylovParams {
     /// Vectors per block: at least one more than the modes asked for, so that a degenerate
-    /// pair among them is found as a pair. `0` means `modes + 2`.
+    /// pair among them is found as a pair. `0` means `modes + 1`.
     pub block: usize,
     /// Largest subspace before giving up ([`ModelError::EigenNoConvergence`]).
     pub max_dimension: usize,
@@ -461,6 +461,9 @@ pub struct KrylovParams {
     /// sigma comes to omega_1^2 from below. 0 for none; a shift at or above omega_1^2 makes
     /// K - sigma M indefinite, found by its Cholesky factorisation, and falls back to 0.
     pub shift: f64,
+    /// Start from the platform's static deflection shapes (see [`solve_lowest`]) rather than
+    /// pseudo-random vectors only.
+    pub physical_start: bool,
 }
 
 impl Default for KrylovParams {
@@ -470,6 +473,20 @@ impl Default for KrylovParams {
             max_dimension: 96,
             tolerance: 1e-10,
             shift: 0.0,
+            physical_start: true,
+        }
+    }
+}
+
+impl KrylovParams {
+    /// For frequencies alone (maps, sweeps): residual tolerance 1e-6. The eigenvalues' error
+    /// goes as the residual squared over the relative gap to the rest of the spectrum, so the
+    /// frequencies stay within about 1e-12 of the dense solution (measured 7e-13 over 300
+    /// map poses); the shapes, not returned to a map, carry about 1e-6.
+    pub fn frequencies_only() -> Self {
+        Self {
+            tolerance: 1e-6,
+            ..Self::default()
         }
     }
 }
@@ -550,7 +567,7 @@ pub fn solve_lowest(
     let n = a.dofs.len();
     let modes = modes.clamp(1, n);
     let block = if settings.block == 0 {
-        modes + 2
+        modes + 1
     } else {
         settings.block.max(modes + 1)
     }
@@ -575,10 +592,23 @@ pub fn solve_lowest(
     let mut dim = 0;
     let mut mw = vec![0.0; n];
     // Candidates of the next block: the start block, then A applied to the last block.
+    // Start block: the platform's static deflection shapes under its own inertia loads
+    // (K^-1 M e for the platform's x and y translations and rotation about z, the motions
+    // that dominate the lowest modes), then pseudo-random vectors for any further columns, so
+    // that no mode is missed by symmetry.
+    let p = a.dofs.platform();
     let mut pending: Vec<Vec<f64>> = (0..block)
         .map(|c| {
             let mut v = vec![0.0; n];
-            start_vector(n, c, &mut v);
+            match (settings.physical_start, c) {
+                (true, 0..=2) => {
+                    let mut e = vec![0.0; n];
+                    e[p + [0, 1, 5][c]] = 1.0;
+                    a.mul_mass(&e, &mut v);
+                    factor.solve_in_place(&mut v);
+                }
+                _ => start_vector(n, c, &mut v),
+            }
             v
         })
         .collect();
@@ -590,8 +620,7 @@ pub fn solve_lowest(
                 break;
             }
             let mut w = DVector::from_column_slice(cand);
-            a.mul_mass(w.as_slice(), &mut mw);
-            let norm0 = dot(w.as_slice(), &mw).max(0.0).sqrt();
+            let norm0 = w.norm();
             // Classical Gram-Schmidt against every vector so far, twice (CGS2): orthogonal to
             // rounding in the M inner product. c = (M Q)^T w, w -= Q c.
             if dim > 0 {
@@ -599,11 +628,15 @@ pub fn solve_lowest(
                     let c = mq.columns(0, dim).tr_mul(&w);
                     w.gemv(-1.0, &q.columns(0, dim), &c, 1.0);
                 }
-                a.mul_mass(w.as_slice(), &mut mw);
             }
+            // A candidate with (nearly) no direction left outside the space is dropped (the
+            // test in the 2-norm spares a product with M).
+            if w.norm().is_nan() || w.norm() <= 1e-10 * norm0 {
+                continue;
+            }
+            a.mul_mass(w.as_slice(), &mut mw);
             let norm = dot(w.as_slice(), &mw).max(0.0).sqrt();
-            // A candidate with (nearly) no direction left outside the space is dropped.
-            if norm.is_nan() || norm <= 1e-10 * norm0 {
+            if norm.is_nan() || norm == 0.0 {
                 continue;
             }
             w /= norm;

@@ -118,3 +118,45 @@ fn unreachable_pose_is_refused() {
     let fast = lowest_modes(&params, &pose, 2, &KrylovParams::default(), &mut ws).unwrap_err();
     assert_eq!(fast, assemble(&params, &pose).unwrap_err());
 }
+
+/// The map's settings (residual 1e-6, the shift from its first point, the platform start)
+/// give the dense solution's frequencies at every point of a grid, for the prototype and for
+/// the soft variant whose f1 varies by 20 % over the plane (where the shift can exceed a
+/// point's omega_1^2 and the solver must fall back). 1e-10: the frequencies' error goes as
+/// the residual squared (1e-12); a wrong or missed mode shows at 1e-2.
+#[test]
+fn map_frequencies_match_the_dense_solution() {
+    use covalid_model::workplane::{Grid, frequencies};
+    for (name, params) in variants().into_iter().take(2) {
+        for z_m in [0.775, 0.6] {
+            let points = Grid {
+                z_m,
+                theta_max_rad: 40f64.to_radians(),
+                points_per_side: 9,
+            }
+            .points()
+            .unwrap();
+            let map = frequencies(
+                &params,
+                &points,
+                3,
+                &KrylovParams::frequencies_only(),
+                &|| {},
+            )
+            .unwrap();
+            for (p, f) in points.iter().zip(&map) {
+                let a = assemble(&params, &p.pose).unwrap();
+                let dense = modal::solve(&a.stiffness, &a.mass, &ModalParams { modes: 3 }).unwrap();
+                for j in 0..3 {
+                    let g = dense.frequencies_hz[j];
+                    assert!(
+                        ((f[j] - g) / g).abs() <= 1e-10,
+                        "{name} {p:?} mode {}: {} vs {g}",
+                        j + 1,
+                        f[j]
+                    );
+                }
+            }
+        }
+    }
+}
