@@ -214,3 +214,79 @@ fn sweep_is_monotone_in_stiffness_and_meets_the_map() {
     ));
     assert_eq!(map["extremes"][0]["min_hz"].as_f64().unwrap(), nominal);
 }
+
+/// The sensitivity of f1min: Eq. 15 at the map's minimum equals the central difference of
+/// the whole map's minimum, for a geometry parameter (the minimum's pose itself moves the
+/// limbs) and a joint stiffness. Step 1e-4 relative: truncation O(h^2) ~ 1e-8 of the
+/// derivative, rounding ~ 1e-13 / 1e-4 = 1e-9; the minimum stays at its grid point over
+/// +-h, so the difference of minima is the difference of f1 there. 1e-5 relative leaves room
+/// for both and for Eq. 15's own semi-analytic matrix derivatives (sensitivity_fd.rs).
+#[test]
+fn f1min_sensitivity_is_the_derivative_of_the_map_minimum() {
+    use covalid_model::{
+        sensitivity::Parameter,
+        structured::KrylovParams,
+        workplane::{Grid, frequencies},
+    };
+    let logs = tempfile::tempdir().unwrap();
+    let doc = json(&covalid_in(
+        &[
+            "sensitivity",
+            "--f1min",
+            "--grid",
+            "9",
+            "--modes",
+            "1",
+            "--json",
+            "--parameter",
+            "geometry.rb_mm",
+            "--parameter",
+            "s_joint.short_axis.x_n_per_um",
+        ],
+        logs.path(),
+    ));
+    let min = &doc["work_plane_minimum"];
+    let grid = Grid {
+        z_m: 0.775,
+        theta_max_rad: 40f64.to_radians(),
+        points_per_side: 9,
+    };
+    let points = grid.points().unwrap();
+    let f1min = |p: &A3Params| {
+        frequencies(p, &points, 1, &KrylovParams::frequencies_only(), &|| {})
+            .unwrap()
+            .iter()
+            .map(|f| f[0])
+            .fold(f64::INFINITY, f64::min)
+    };
+    let base = A3Params::prototype();
+    assert!((min["f1min_hz"].as_f64().unwrap() - f1min(&base)).abs() < 1e-9);
+    let params = doc["poses"][0]["parameters"].as_array().unwrap();
+    // (parameter, SI units per the field's unit)
+    for (k, (parameter, si_per_unit)) in [
+        (Parameter::Rb, 1e-3),
+        (
+            Parameter::SJoint {
+                component: 0,
+                axis: 0,
+            },
+            1e6,
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let v = parameter.get(&base);
+        let h = 1e-4 * v;
+        let (mut plus, mut minus) = (base, base);
+        parameter.set(&mut plus, v + h);
+        parameter.set(&mut minus, v - h);
+        let fd = (f1min(&plus) - f1min(&minus)) / (2.0 * h) * si_per_unit;
+        let reported = params[k]["dfreq_per_unit"][0].as_f64().unwrap();
+        assert!(
+            ((reported - fd) / fd).abs() < 1e-5,
+            "{}: Eq. 15 {reported} vs FD of the minimum {fd}",
+            params[k]["field"]
+        );
+    }
+}

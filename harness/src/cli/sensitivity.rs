@@ -38,6 +38,14 @@ pub struct SensitivityArgs {
     /// Print one JSON object instead of the tables.
     #[arg(long)]
     pub json: bool,
+    /// The sensitivity of f1min, the minimum of f1 over the work plane (z = H_max,
+    /// theta <= theta_max, a --grid x --grid map): Eq. 15 at the map's minimum, which is the
+    /// derivative of the minimum while the minimum stays at that grid point. Replaces --pose.
+    #[arg(long, conflicts_with = "pose")]
+    pub f1min: bool,
+    /// Grid points per side of the --f1min map.
+    #[arg(long, value_name = "N", default_value_t = 41, value_parser = clap::value_parser!(u32).range(2..=401), requires = "f1min")]
+    pub grid: u32,
 }
 
 /// A model parameter as the scenario file writes it.
@@ -131,7 +139,20 @@ fn tidy(x: f64) -> f64 {
 #[derive(Debug, Serialize)]
 struct Report {
     scenario: String,
+    /// With --f1min: the map whose minimum the (single) pose is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    work_plane_minimum: Option<MinimumReport>,
     poses: Vec<PoseReport>,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+struct MinimumReport {
+    grid: usize,
+    z_mm: f64,
+    theta_max_deg: f64,
+    f1min_hz: f64,
+    theta_x_deg: f64,
+    theta_y_deg: f64,
 }
 
 #[derive(Debug, Serialize)]
@@ -213,7 +234,14 @@ fn pose_report(pose: &PoseSpec, table: &SensitivityTable) -> PoseReport {
 pub fn run(args: &SensitivityArgs) -> Result<ExitCode, Failure> {
     let scenario = scenario::load(&args.scenario).map_err(Failure::input)?;
     let parameters = select(&args.parameters)?;
-    let poses = if args.pose.is_empty() {
+    let minimum = if args.f1min {
+        Some(work_plane_minimum(&scenario, args.grid)?)
+    } else {
+        None
+    };
+    let poses = if let Some((_, pose)) = minimum {
+        vec![pose]
+    } else if args.pose.is_empty() {
         scenario.poses.clone()
     } else {
         args.pose
@@ -240,6 +268,7 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode, Failure> {
     }
     let report = Report {
         scenario: scenario.name.clone(),
+        work_plane_minimum: minimum.map(|(m, _)| m),
         poses: reports,
     };
     let text = if args.json {
@@ -263,6 +292,50 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode, Failure> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The minimum of f1 over the scenario's work plane on a `grid` x `grid` map, and its pose.
+fn work_plane_minimum(
+    scenario: &Scenario,
+    grid: u32,
+) -> Result<(MinimumReport, PoseSpec), Failure> {
+    let g = covalid_model::workplane::Grid {
+        z_m: scenario.h_max_m,
+        theta_max_rad: scenario.theta_max_rad,
+        points_per_side: grid as usize,
+    };
+    let spec = crate::workplane::MapSpec {
+        grid: g,
+        modes: 1,
+        exclude_unreachable: false,
+    };
+    let map = crate::workplane::compute_map(&scenario.params, &spec, &|_| Vec::new(), &|| {})
+        .map_err(|e| {
+            if e.is_input() {
+                Failure::input(e)
+            } else {
+                Failure::internal(e)
+            }
+        })?;
+    let e = map
+        .extremes()
+        .and_then(|v| v.first().copied())
+        .ok_or_else(|| Failure::internal(anyhow::anyhow!("an empty map")))?;
+    Ok((
+        MinimumReport {
+            grid: g.points_per_side,
+            z_mm: g.z_m * 1e3,
+            theta_max_deg: g.theta_max_rad.to_degrees(),
+            f1min_hz: e.min_hz,
+            theta_x_deg: e.min_at.theta_x_deg,
+            theta_y_deg: e.min_at.theta_y_deg,
+        },
+        PoseSpec {
+            psi_deg: e.min_at.psi_deg,
+            theta_deg: e.min_at.theta_deg,
+            z_mm: g.z_m * 1e3,
+        },
+    ))
+}
+
 /// An elasticity to 4 decimals, without a sign when it rounds to zero.
 fn elasticity_cell(x: f64) -> String {
     let text = format!("{x:+.4}");
@@ -276,6 +349,14 @@ fn elasticity_cell(x: f64) -> String {
 /// The report as tables for people, one a pose. (`write!` to a `String` cannot fail.)
 fn tables(scenario: &Scenario, r: &Report) -> String {
     let mut out = String::new();
+    if let Some(m) = &r.work_plane_minimum {
+        let _ = writeln!(
+            out,
+            "f1min = {:.3} Hz over the work plane z = {} mm, theta <= {} deg ({} x {} grid), at \
+             (theta_x, theta_y) = ({:.1}, {:.1}) deg: its sensitivities are Eq. 15's for f1 there\n",
+            m.f1min_hz, m.z_mm, m.theta_max_deg, m.grid, m.grid, m.theta_x_deg, m.theta_y_deg
+        );
+    }
     for (i, pose) in r.poses.iter().enumerate() {
         if i > 0 {
             out.push('\n');
