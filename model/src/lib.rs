@@ -27,6 +27,7 @@ pub mod kinematics;
 pub mod modal;
 pub mod params;
 pub mod platform;
+pub mod reach;
 pub mod section;
 pub mod sensitivity;
 
