@@ -7,7 +7,10 @@ mod validate;
 
 use std::path::{Path, PathBuf};
 
-use covalid_model::{A3Params, Pose};
+use covalid_model::{
+    A3Params, ModelError, Pose,
+    reach::{ReachChecker, ReachRules, StrokeRule, Workspace},
+};
 
 pub use validate::PoseSpec;
 
@@ -61,6 +64,8 @@ pub struct Scenario {
     pub twin: TwinSpec,
     /// The verdict's tolerances.
     pub tolerances: crate::compare::Tolerances,
+    /// The reachability rules of maps (`[reach]`; defaults when absent).
+    pub reach: ReachRules,
 }
 
 /// The twin's settings as the scenario gives them; `None` fields are derived at run time
@@ -86,6 +91,60 @@ pub struct TwinSpec {
 }
 
 impl Scenario {
+    /// The workspace the stroke rules refer to: H_max, s and theta_max, SI units.
+    pub fn workspace(&self) -> Workspace {
+        Workspace {
+            h_max_m: self.h_max_m,
+            stroke_m: self.stroke_m,
+            theta_max_rad: self.theta_max_rad,
+        }
+    }
+
+    /// The reachability checker of this scenario's parameters, workspace and `[reach]` rules
+    /// (a few milliseconds: the stroke rules search the workspace's discs). Refuses, naming
+    /// the field, a workspace the stroke rule cannot use.
+    pub fn reach_checker(&self) -> Result<ReachChecker, ScenarioError> {
+        let fail = |field: &str, value: String, allowed: String| ScenarioError::Invalid {
+            origin: self.source.to_string(),
+            field: field.to_string(),
+            value,
+            allowed,
+        };
+        let mm = |m: f64| m * 1e3;
+        let lowest = self.h_max_m - self.params.geometry.rp_m * self.theta_max_rad.sin();
+        if self.reach.stroke == StrokeRule::WorkspaceHeight && self.stroke_m >= lowest {
+            return Err(fail(
+                "geometry.stroke_mm",
+                mm(self.stroke_m).to_string(),
+                format!(
+                    "with reach.stroke_rule = \"workspace-height\", less than h_max_mm - rp_mm \
+                     sin(theta_max_deg) = {:.1} (the workspace's bottom disc must keep every S \
+                     joint above the base plane)",
+                    mm(lowest)
+                ),
+            ));
+        }
+        ReachChecker::new(&self.params, &self.workspace(), &self.reach).map_err(|e| match e {
+            ModelError::Unreachable { .. } => fail(
+                "geometry.theta_max_deg",
+                self.theta_max_rad.to_degrees().to_string(),
+                format!(
+                    "a tilt whose discs of poses (z = h_max_mm = {}{}) are reachable: {e}",
+                    mm(self.h_max_m),
+                    if self.reach.stroke == StrokeRule::WorkspaceHeight {
+                        format!(
+                            " and h_max_mm - stroke_mm = {}",
+                            mm(self.h_max_m - self.stroke_m)
+                        )
+                    } else {
+                        String::new()
+                    }
+                ),
+            ),
+            other => fail("reach", format!("{:?}", self.reach), other.to_string()),
+        })
+    }
+
     /// The home pose on the work plane, (0, 0, H_max).
     pub fn home_pose(&self) -> PoseSpec {
         PoseSpec {

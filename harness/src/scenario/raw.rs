@@ -27,6 +27,8 @@ pub struct RawScenario {
     pub twin: RawTwin,
     #[serde(default)]
     pub validation: RawValidation,
+    #[serde(default)]
+    pub reach: RawReach,
     /// Poses the scenario is checked at; the home pose (0, 0, h_max) when absent.
     #[serde(default)]
     pub poses: Vec<RawPose>,
@@ -213,4 +215,26 @@ impl Default for RawValidation {
             mac_min: 0.9,
         }
     }
+}
+
+/// Where the limbs' working stroke lies along d_i (`covalid_model::reach::StrokeRule`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawStrokeRule {
+    WorkspaceHeight,
+    TopAtWorkPlane,
+    CentredAtHome,
+}
+
+/// Reachability marks on maps: the stroke rule and the bodies of the interference check.
+/// An absent key takes its value from `covalid_model::reach::ReachRules::prototype()`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawReach {
+    pub stroke_rule: Option<RawStrokeRule>,
+    pub s_joint_clearance_mm: Option<f64>,
+    pub r_joint_clearance_mm: Option<f64>,
+    pub platform_thickness_mm: Option<f64>,
+    pub base_thickness_mm: Option<f64>,
+    pub min_gap_mm: Option<f64>,
 }

@@ -4,12 +4,13 @@
 use covalid_model::{
     A3Params, BeamTheory, Geometry, LumpedMasses, Material, MeshParams, ModelError, PlatformParams,
     Pose, RJointParams, SJointParams, SectionDims, inverse_position,
+    reach::{ReachRules, StrokeRule},
 };
 use nalgebra::Vector3;
 
 use super::{
     Scenario, ScenarioError, Source, TwinSpec,
-    raw::{RawAxesNPerUm, RawBeamTheory, RawScenario},
+    raw::{RawAxesNPerUm, RawBeamTheory, RawReach, RawScenario, RawStrokeRule},
 };
 
 /// The most elements per limb a scenario may ask for. The dense eigen-solution grows as
@@ -314,9 +315,11 @@ pub(super) fn validate(
             "strictly between 0 and 1",
         )?,
     };
+    let reach = reach_rules(&c, &raw.reach, g.limb_length_mm)?;
     Ok(Scenario {
         twin,
         tolerances,
+        reach,
         name: raw.name,
         description: raw.description,
         source,
@@ -326,6 +329,82 @@ pub(super) fn validate(
         stroke_m,
         theta_max_rad: theta_max_deg.to_radians(),
         poses,
+    })
+}
+
+/// The `[reach]` table: each key checked on its own (and the clearances against the limb
+/// length); an absent key takes `ReachRules::prototype()`'s value. Whether the workspace suits
+/// the stroke rule is checked when a map builds its checker
+/// ([`super::Scenario::reach_checker`]), so a scenario for one pose need not satisfy it.
+fn reach_rules(
+    c: &Checker<'_>,
+    raw: &RawReach,
+    limb_length_mm: f64,
+) -> Result<ReachRules, ScenarioError> {
+    let d = ReachRules::prototype();
+    let mm = 1e-3;
+    // A key's value in SI: the given millimetres checked and converted, or the default (whose
+    // millimetres are checked too: a clearance must fit the scenario's own limb).
+    let value = |field: &str,
+                 v: Option<f64>,
+                 default_m: f64,
+                 check: &dyn Fn(&str, f64) -> Result<f64, ScenarioError>| match v {
+        Some(v) => Ok(check(field, v)? * mm),
+        None => check(field, default_m / mm).map(|_| default_m),
+    };
+    let clearance = |field: &str, v: f64| {
+        if v.is_finite() && v >= 0.0 && v < limb_length_mm {
+            Ok(v)
+        } else {
+            Err(c.fail(
+                field,
+                v,
+                &format!(
+                    "from 0 up to (not including) the limb length geometry.limb_length_mm = \
+                     {limb_length_mm} (a limb must keep a part outside its joint to check)"
+                ),
+            ))
+        }
+    };
+    let positive = |field: &str, v: f64| c.positive(field, v);
+    let non_negative = |field: &str, v: f64| c.non_negative(field, v);
+    Ok(ReachRules {
+        stroke: match raw.stroke_rule {
+            None => d.stroke,
+            Some(RawStrokeRule::WorkspaceHeight) => StrokeRule::WorkspaceHeight,
+            Some(RawStrokeRule::TopAtWorkPlane) => StrokeRule::TopAtWorkPlane,
+            Some(RawStrokeRule::CentredAtHome) => StrokeRule::CentredAtHome,
+        },
+        s_joint_clearance_m: value(
+            "reach.s_joint_clearance_mm",
+            raw.s_joint_clearance_mm,
+            d.s_joint_clearance_m,
+            &clearance,
+        )?,
+        r_joint_clearance_m: value(
+            "reach.r_joint_clearance_mm",
+            raw.r_joint_clearance_mm,
+            d.r_joint_clearance_m,
+            &clearance,
+        )?,
+        platform_thickness_m: value(
+            "reach.platform_thickness_mm",
+            raw.platform_thickness_mm,
+            d.platform_thickness_m,
+            &positive,
+        )?,
+        base_thickness_m: value(
+            "reach.base_thickness_mm",
+            raw.base_thickness_mm,
+            d.base_thickness_m,
+            &positive,
+        )?,
+        min_gap_m: value(
+            "reach.min_gap_mm",
+            raw.min_gap_mm,
+            d.min_gap_m,
+            &non_negative,
+        )?,
     })
 }
 
