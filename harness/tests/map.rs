@@ -290,3 +290,39 @@ fn f1min_sensitivity_is_the_derivative_of_the_map_minimum() {
         );
     }
 }
+
+/// Marked poses are reported with their reasons, counted, and left out of the extremes only
+/// when asked: the minima over the reachable points are then the minima of those points.
+#[test]
+fn unreachable_poses_are_marked_and_can_be_excluded() {
+    let logs = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["map", "--grid", "11", "--json", "--no-files"];
+        args.extend_from_slice(extra);
+        json(&covalid_in(&args, logs.path()))
+    };
+    let all = run(&[]);
+    let points = all["points"].as_array().unwrap();
+    let marked: Vec<&Value> = points.iter().filter(|p| p["reachable"] == false).collect();
+    assert_eq!(
+        all["unreachable_count"].as_u64().unwrap() as usize,
+        marked.len()
+    );
+    // The prototype's default [reach] rules mark limb-platform interference at large tilts
+    // (ARCHITECTURE.md, "Reachability"); each marked point says why.
+    assert!(!marked.is_empty());
+    for p in &marked {
+        assert!(!p["marks"].as_array().unwrap().is_empty());
+        assert!(p["theta_deg"].as_f64().unwrap() >= 20.0);
+    }
+    let excluded = run(&["--exclude-unreachable"]);
+    for (j, e) in excluded["extremes"].as_array().unwrap().iter().enumerate() {
+        let reachable: Vec<f64> = points
+            .iter()
+            .filter(|p| p["reachable"] == true)
+            .map(|p| f64s(&p["frequencies_hz"])[j])
+            .collect();
+        let min = reachable.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(e["min_hz"].as_f64().unwrap(), min);
+    }
+}

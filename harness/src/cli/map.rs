@@ -157,7 +157,7 @@ pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
     let pool = pool(args.threads)?;
     let points_total = grid.points().map_err(Failure::input)?.len();
     let bar = progress_bar(points_total as u64, "map");
-    let marker = crate::reach::marker(&scenario);
+    let marker = crate::reach::marker(&scenario).map_err(Failure::input)?;
     let started = Instant::now();
     let map = pool
         .install(|| compute_map(&scenario.params, &spec, &marker, &|| bar.inc(1)))
@@ -263,6 +263,15 @@ fn table(scenario: &Scenario, map: &WorkPlaneMap, threads: usize, seconds: f64) 
             ""
         }
     );
+    // Why, by kind: "limb 2 out of stroke", "limb 1 interferes with platform", ...
+    let mut kinds: std::collections::BTreeMap<String, usize> = Default::default();
+    for m in map.marks.iter().flatten() {
+        let kind = m.split(':').next().unwrap_or(m).to_string();
+        *kinds.entry(kind).or_default() += 1;
+    }
+    for (kind, count) in kinds {
+        let _ = writeln!(s, "  {kind}: {count} poses");
+    }
     let _ = writeln!(s, "solved in {seconds:.3} s on {threads} thread(s)");
     s
 }
