@@ -28,6 +28,10 @@ pub struct MapFigure {
     pub points: Vec<MapFigurePoint>,
     /// K: how many modes each point carries.
     pub modes: usize,
+    /// Leave the unreachable points out of the colours, the surface and the extremes (grey
+    /// cells); otherwise they are drawn with their values and an x over them, as the map's
+    /// own minima and maxima then include them.
+    pub exclude_unreachable: bool,
 }
 
 /// One grid point of a [`MapFigure`].
@@ -40,8 +44,8 @@ pub struct MapFigurePoint {
     /// The lowest K natural frequencies at this pose, ascending, Hz (K = `MapFigure::modes`);
     /// a value that is not finite means "not computed".
     pub frequencies_hz: Vec<f64>,
-    /// Marked: out of stroke or interference. Drawn as such and left out of extremes and
-    /// colour ranges, whatever its frequencies.
+    /// Marked: out of stroke or interference. Drawn with an x; left out of the extremes and
+    /// colour ranges when [`MapFigure::exclude_unreachable`] says so.
     pub unreachable: bool,
 }
 
@@ -207,7 +211,7 @@ impl MapFigure {
     /// Mode `mode`'s (0-based) value at a point if it counts: reachable and finite.
     pub fn value(&self, p: &MapFigurePoint, mode: usize) -> Option<f64> {
         let f = *p.frequencies_hz.get(mode)?;
-        (!p.unreachable && f.is_finite()).then_some(f)
+        (!(p.unreachable && self.exclude_unreachable) && f.is_finite()).then_some(f)
     }
 
     /// Least and greatest value of mode `mode` (0-based) over the reachable points with a

@@ -309,7 +309,7 @@ pub fn map_png(fig: &MapFigure, mode: usize, path: &Path, force: bool) -> Result
     let unreachable = fig
         .points
         .iter()
-        .filter(|pt| fig.value(pt, mode).is_none())
+        .filter(|pt| pt.unreachable || fig.value(pt, mode).is_none())
         .map(|pt| {
             Cross::new(
                 (pt.theta_x_deg, pt.theta_y_deg),

@@ -190,6 +190,7 @@ impl WorkPlaneMap {
                 })
                 .collect(),
             modes: self.spec.modes,
+            exclude_unreachable: self.spec.exclude_unreachable,
         }
     }
 

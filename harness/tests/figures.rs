@@ -58,6 +58,7 @@ fn map_figure() -> MapFigure {
         grid: N,
         points,
         modes: 2,
+        exclude_unreachable: true,
     }
 }
 

@@ -301,7 +301,7 @@ pub fn record_map(rec: &RecordingStream, fig: &MapFigure) -> anyhow::Result<()> 
         let unreach: Vec<&crate::figures::MapFigurePoint> = fig
             .points
             .iter()
-            .filter(|p| fig.value(p, mode).is_none())
+            .filter(|p| p.unreachable || fig.value(p, mode).is_none())
             .collect();
         rec.log_static(
             format!("{path}/unreachable"),
@@ -469,8 +469,8 @@ pub fn record_map(rec: &RecordingStream, fig: &MapFigure) -> anyhow::Result<()> 
                  floor (z = 0) is {:.4} Hz and the tallest point is {:.0} % of θmax above it; \
                  the ticks on the back-left post are in Hz. Colours: viridis from {:.3} Hz \
                  (dark) to {:.3} Hz (yellow), the same on the floor and in the heat map.\n\n\
-                 Red dots on the floor and grey cells with an x in the heat map: the {} \
-                 unreachable points, left out of the surface, the colours and the extremes.",
+                 Red dots on the floor and an x in the heat map: the {} unreachable points, \
+                 {}.",
                 lo.frequency_hz,
                 format_at(at_lo, dec),
                 more(lo.at_deg.len()),
@@ -485,6 +485,11 @@ pub fn record_map(rec: &RecordingStream, fig: &MapFigure) -> anyhow::Result<()> 
                 c_lo,
                 c_hi,
                 unreach.len(),
+                if fig.exclude_unreachable {
+                    "left out of the surface, the colours and the extremes (grey cells)"
+                } else {
+                    "kept in the surface, the colours and the extremes, as in the map's table"
+                },
             )),
         )?;
         summary.push_str(&format!(
