@@ -70,14 +70,12 @@ fn map_points_are_the_fe_frequencies() {
                 &ModalParams { modes: 3 },
             )
             .unwrap();
-            for j in 0..3 {
-                let g = dense.modes.frequencies_hz[j];
-                // Both solvers are accurate to about 1e-12 relative (model/tests/structured.rs);
-                // the JSON carries full precision.
+            // Both solvers are accurate to about 1e-12 relative (model/tests/structured.rs);
+            // the JSON carries full precision.
+            for (j, (fj, g)) in f.iter().zip(&dense.modes.frequencies_hz).enumerate() {
                 assert!(
-                    ((f[j] - g) / g).abs() < 1e-9,
-                    "point {k} mode {j}: {} vs {g}",
-                    f[j]
+                    ((fj - g) / g).abs() < 1e-9,
+                    "point {k} mode {j}: {fj} vs {g}"
                 );
             }
         }

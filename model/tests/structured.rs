@@ -147,13 +147,11 @@ fn map_frequencies_match_the_dense_solution() {
             for (p, f) in points.iter().zip(&map) {
                 let a = assemble(&params, &p.pose).unwrap();
                 let dense = modal::solve(&a.stiffness, &a.mass, &ModalParams { modes: 3 }).unwrap();
-                for j in 0..3 {
-                    let g = dense.frequencies_hz[j];
+                for (j, (fj, g)) in f.iter().zip(&dense.frequencies_hz).enumerate() {
                     assert!(
-                        ((f[j] - g) / g).abs() <= 1e-10,
-                        "{name} {p:?} mode {}: {} vs {g}",
-                        j + 1,
-                        f[j]
+                        ((fj - g) / g).abs() <= 1e-10,
+                        "{name} {p:?} mode {}: {fj} vs {g}",
+                        j + 1
                     );
                 }
             }
