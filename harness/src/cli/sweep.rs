@@ -324,8 +324,12 @@ fn figures(report: &SweepReport, scenario: &Scenario) -> Vec<(String, SweepFigur
             let (title, x_label, log_x, reference_x) = match name {
                 "rb" => (
                     format!(
-                        "{}: f1min against the base radius r_b ({:?} rule)",
-                        scenario.name, report.rb_rule
+                        "{}: f1min against the base radius r_b ({} rule)",
+                        scenario.name,
+                        report
+                            .rb_rule
+                            .to_possible_value()
+                            .map_or_else(String::new, |v| v.get_name().to_owned())
                     ),
                     "r_b (mm)".to_string(),
                     false,
