@@ -103,6 +103,32 @@ pub fn compute_map(
     })
 }
 
+/// f1min: the minimum of f1 over the plane `grid` (every point counts), and where it lies.
+pub fn work_plane_f1min(
+    params: &A3Params,
+    grid: Grid,
+    progress: &(dyn Fn() + Sync),
+) -> Result<(f64, MapPose), MapError> {
+    let spec = MapSpec {
+        grid,
+        modes: 1,
+        exclude_unreachable: false,
+    };
+    let map = compute_map(params, &spec, &|_| Vec::new(), progress)?;
+    let points = &map.points;
+    let e = workplane::extremes(&map.frequencies_hz, 0, |_| true).ok_or(MapError {
+        psi_deg: 0.0,
+        theta_deg: 0.0,
+        z_mm: grid.z_m * 1e3,
+        source: ModelError::InvalidParameter {
+            name: "grid.points_per_side",
+            value: grid.points_per_side as f64,
+            allowed: "a grid with at least one point in the disc",
+        },
+    })?;
+    Ok((e.min.0, MapPose::of(&points[e.min.1])))
+}
+
 /// A pose of the map, in the units of scenario files and plots.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MapPose {

@@ -324,3 +324,46 @@ fn unreachable_poses_are_marked_and_can_be_excluded() {
         assert_eq!(e["min_hz"].as_f64().unwrap(), min);
     }
 }
+
+/// The r_b sweep changes r_b and, under the proportional rule, r_p and H with it: at the
+/// nominal r_b both rules give the nominal design's f1min exactly, and away from it they
+/// differ (the proportional rule moves the plane).
+#[test]
+fn rb_sweep_applies_its_rule() {
+    let logs = tempfile::tempdir().unwrap();
+    let run = |rule: &str| {
+        json(&covalid_in(
+            &[
+                "sweep",
+                "--kind",
+                "rb",
+                "--rb-min",
+                "314",
+                "--rb-max",
+                "350",
+                "--rb-steps",
+                "2",
+                "--rb-rule",
+                rule,
+                "--grid",
+                "5",
+                "--json",
+                "--no-files",
+            ],
+            logs.path(),
+        ))
+    };
+    let (fixed, prop) = (run("fixed"), run("proportional"));
+    let points = |d: &Value| d["curves"][0]["points"].as_array().unwrap().clone();
+    for d in [&fixed, &prop] {
+        assert_eq!(
+            points(d)[0]["f1min_hz"].as_f64().unwrap(),
+            d["nominal_f1min_hz"].as_f64().unwrap()
+        );
+    }
+    assert_eq!(points(&fixed)[1]["z_mm"].as_f64().unwrap(), 775.0);
+    // H scales with r_b: 775 * 350 / 314.
+    let z = points(&prop)[1]["z_mm"].as_f64().unwrap();
+    assert!((z - 775.0 * 350.0 / 314.0).abs() < 1e-9, "{z}");
+    assert_ne!(points(&fixed)[1]["f1min_hz"], points(&prop)[1]["f1min_hz"]);
+}

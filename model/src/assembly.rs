@@ -188,7 +188,7 @@ pub fn limb_mesh(
     }
 }
 
-fn check_params(params: &A3Params) -> Result<(), ModelError> {
+pub(crate) fn check_params(params: &A3Params) -> Result<(), ModelError> {
     let n = params.mesh.elements_per_limb;
     if n < 2 {
         return Err(ModelError::InvalidParameter {

@@ -34,7 +34,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, SMatrix, SymmetricEigen};
 
 use crate::{
     ModelError,
-    assembly::{DofMap, limb_beam_section, limb_mesh},
+    assembly::{DofMap, check_params, limb_beam_section, limb_mesh},
     beam::{self, Matrix12},
     joints,
     kinematics::{self, Pose, PoseGeometry},
@@ -317,14 +317,8 @@ pub fn assemble_into(
     pose: &Pose,
     out: &mut BlockArrow,
 ) -> Result<PoseGeometry, ModelError> {
+    check_params(params)?;
     let n = params.mesh.elements_per_limb;
-    if n < 2 {
-        return Err(ModelError::InvalidParameter {
-            name: "mesh.elements_per_limb",
-            value: n as f64,
-            allowed: "at least 2, so that A_i, B_i and C_i are distinct nodes",
-        });
-    }
     let geometry = kinematics::inverse_position(&params.geometry, pose)?;
     out.reset(n);
     let section = limb_beam_section(params);

@@ -85,6 +85,47 @@ pub(super) fn grid_from(
     })
 }
 
+/// Where a map or sweep writes: its folder (none with `--no-files`), the files in it, and the
+/// recording's sink. Every path is checked before any work is done.
+pub(super) struct Outputs {
+    pub dir: Option<PathBuf>,
+    pub files: Vec<PathBuf>,
+    pub sink: Option<record::Sink>,
+}
+
+/// Plan the outputs: `names` in the folder `out` (or a fresh `logs/<stem>`), `rrd_name` as the
+/// default recording there; an existing file is refused without `--force`.
+pub(super) fn plan_outputs(
+    no_files: bool,
+    out: Option<&PathBuf>,
+    rec: &RecordArgs,
+    stem: &str,
+    names: &[String],
+    rrd_name: &str,
+) -> Result<Outputs, Failure> {
+    let dir = (!no_files).then(|| out.cloned().unwrap_or_else(|| fresh_output_dir(stem)));
+    let files: Vec<PathBuf> = match &dir {
+        None => Vec::new(),
+        Some(d) => names.iter().map(|n| d.join(n)).collect(),
+    };
+    let default_rrd = dir.as_ref().map(|d| d.join(rrd_name));
+    if let Some(d) = &dir {
+        let mut all = files.clone();
+        if rec.rrd.is_none() && !rec.no_rrd {
+            all.extend(default_rrd.clone());
+        }
+        prepare_output(d, &all, rec.force).map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
+    }
+    let explicit = rec.rrd.is_some() || rec.connect.is_some() || rec.spawn;
+    let sink = match &default_rrd {
+        Some(p) => rec.sink_or(|| p.clone())?,
+        // --no-files: a recording only where a flag sends it (the default is then unused).
+        None if explicit => rec.sink_or(|| PathBuf::from(format!("{stem}.rrd")))?,
+        None => None,
+    };
+    Ok(Outputs { dir, files, sink })
+}
+
 /// A rayon pool of `threads` workers (default: rayon's, one per core).
 pub(super) fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool, Failure> {
     let mut b = rayon::ThreadPoolBuilder::new();
@@ -124,35 +165,20 @@ pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
         grid.theta_max_rad.to_degrees(),
         grid.points_per_side
     );
-    // Every output is checked before any work is done.
-    let out_dir =
-        (!args.no_files).then(|| args.out.clone().unwrap_or_else(|| fresh_output_dir(&stem)));
-    let files: Vec<PathBuf> = match &out_dir {
-        None => Vec::new(),
-        Some(dir) => {
-            let mut f = vec![dir.join("map.csv"), dir.join("map.json")];
-            f.extend((1..=spec.modes).map(|j| dir.join(format!("map-f{j}.png"))));
-            f
-        }
-    };
-    let default_rrd = out_dir.as_ref().map(|d| d.join("map.rrd"));
-    if let Some(dir) = &out_dir {
-        let mut all = files.clone();
-        if args.record.rrd.is_none() && !args.record.no_rrd {
-            all.extend(default_rrd.clone());
-        }
-        prepare_output(dir, &all, args.record.force)
-            .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
-    }
-    let explicit = args.record.rrd.is_some() || args.record.connect.is_some() || args.record.spawn;
-    let sink = match &default_rrd {
-        Some(p) => args.record.sink_or(|| p.clone())?,
-        // --no-files: a recording only where a flag sends it (the default is then unused).
-        None if explicit => args
-            .record
-            .sink_or(|| PathBuf::from(format!("{stem}.rrd")))?,
-        None => None,
-    };
+    let mut names = vec!["map.csv".to_string(), "map.json".to_string()];
+    names.extend((1..=spec.modes).map(|j| format!("map-f{j}.png")));
+    let Outputs {
+        dir: out_dir,
+        files,
+        sink,
+    } = plan_outputs(
+        args.no_files,
+        args.out.as_ref(),
+        &args.record,
+        &stem,
+        &names,
+        "map.rrd",
+    )?;
 
     let pool = pool(args.threads)?;
     let points_total = grid.points().map_err(Failure::input)?.len();

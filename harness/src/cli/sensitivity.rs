@@ -302,35 +302,26 @@ fn work_plane_minimum(
         theta_max_rad: scenario.theta_max_rad,
         points_per_side: grid as usize,
     };
-    let spec = crate::workplane::MapSpec {
-        grid: g,
-        modes: 1,
-        exclude_unreachable: false,
-    };
-    let map = crate::workplane::compute_map(&scenario.params, &spec, &|_| Vec::new(), &|| {})
-        .map_err(|e| {
+    let (f1min_hz, at) =
+        crate::workplane::work_plane_f1min(&scenario.params, g, &|| {}).map_err(|e| {
             if e.is_input() {
                 Failure::input(e)
             } else {
                 Failure::internal(e)
             }
         })?;
-    let e = map
-        .extremes()
-        .and_then(|v| v.first().copied())
-        .ok_or_else(|| Failure::internal(anyhow::anyhow!("an empty map")))?;
     Ok((
         MinimumReport {
             grid: g.points_per_side,
             z_mm: g.z_m * 1e3,
             theta_max_deg: g.theta_max_rad.to_degrees(),
-            f1min_hz: e.min_hz,
-            theta_x_deg: e.min_at.theta_x_deg,
-            theta_y_deg: e.min_at.theta_y_deg,
+            f1min_hz,
+            theta_x_deg: at.theta_x_deg,
+            theta_y_deg: at.theta_y_deg,
         },
         PoseSpec {
-            psi_deg: e.min_at.psi_deg,
-            theta_deg: e.min_at.theta_deg,
+            psi_deg: at.psi_deg,
+            theta_deg: at.theta_deg,
             z_mm: g.z_m * 1e3,
         },
     ))

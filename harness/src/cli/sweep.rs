@@ -10,14 +10,14 @@ use serde::Serialize;
 
 use super::{
     Failure,
-    map::{grid_from, pool, progress_bar},
+    map::{Outputs, grid_from, plan_outputs, pool, progress_bar},
     record_args::{RecordArgs, record_with},
 };
 use crate::{
     figures::{SweepFigure, SweepSeries},
     plot, record,
     scenario::{self, Scenario},
-    workplane::{MapPose, MapSpec, compute_map, fresh_output_dir, prepare_output},
+    workplane::{MapPose, work_plane_f1min},
 };
 
 /// Which sweeps to run.
@@ -382,43 +382,26 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
         .to_possible_value()
         .map_or_else(String::new, |v| v.get_name().to_owned());
     let stem = format!("{}-sweep-{kind}", scenario.name);
-    let out_dir =
-        (!args.no_files).then(|| args.out.clone().unwrap_or_else(|| fresh_output_dir(&stem)));
     let mut figure_names: Vec<&str> = Vec::new();
     for c in &curves {
         if !figure_names.contains(&c.figure) {
             figure_names.push(c.figure);
         }
     }
-    let files: Vec<PathBuf> = match &out_dir {
-        None => Vec::new(),
-        Some(dir) => {
-            let mut f = vec![dir.join("sweep.csv"), dir.join("sweep.json")];
-            f.extend(
-                figure_names
-                    .iter()
-                    .map(|n| dir.join(format!("sweep-{n}.png"))),
-            );
-            f
-        }
-    };
-    let default_rrd = out_dir.as_ref().map(|d| d.join("sweep.rrd"));
-    if let Some(dir) = &out_dir {
-        let mut all = files.clone();
-        if args.record.rrd.is_none() && !args.record.no_rrd {
-            all.extend(default_rrd.clone());
-        }
-        prepare_output(dir, &all, args.record.force)
-            .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
-    }
-    let explicit = args.record.rrd.is_some() || args.record.connect.is_some() || args.record.spawn;
-    let sink = match &default_rrd {
-        Some(p) => args.record.sink_or(|| p.clone())?,
-        None if explicit => args
-            .record
-            .sink_or(|| PathBuf::from(format!("{stem}.rrd")))?,
-        None => None,
-    };
+    let mut names = vec!["sweep.csv".to_string(), "sweep.json".to_string()];
+    names.extend(figure_names.iter().map(|n| format!("sweep-{n}.png")));
+    let Outputs {
+        dir: out_dir,
+        files,
+        sink,
+    } = plan_outputs(
+        args.no_files,
+        args.out.as_ref(),
+        &args.record,
+        &stem,
+        &names,
+        "sweep.rrd",
+    )?;
 
     let pool = pool(args.threads)?;
     let per_map = grid.points().map_err(Failure::input)?.len();
@@ -426,25 +409,14 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let bar = progress_bar((maps * per_map) as u64, "sweep");
     let started = Instant::now();
     let f1min = |params: &A3Params, g: Grid| -> Result<(f64, MapPose), Failure> {
-        let spec = MapSpec {
-            grid: g,
-            modes: 1,
-            exclude_unreachable: false,
-        };
-        let map = pool
-            .install(|| compute_map(params, &spec, &|_| Vec::new(), &|| bar.inc(1)))
+        pool.install(|| work_plane_f1min(params, g, &|| bar.inc(1)))
             .map_err(|e| {
                 if e.is_input() {
                     Failure::input(anyhow::anyhow!("the sweep reaches an unusable design: {e}"))
                 } else {
                     Failure::internal(e)
                 }
-            })?;
-        let e = map
-            .extremes()
-            .and_then(|v| v.first().copied())
-            .ok_or_else(|| Failure::internal(anyhow::anyhow!("an empty map")))?;
-        Ok((e.min_hz, e.min_at))
+            })
     };
     let nominal = f1min(&scenario.params, grid)?.0;
     let mut reports = Vec::with_capacity(curves.len());
