@@ -374,45 +374,63 @@ pub fn assemble_into(
 #[derive(Debug, Clone)]
 struct Factor {
     limbs: [Band; 3],
-    w: [DMatrix<f64>; 3],
+    /// W_i = L_i^-1 K_ip, column-major (limb DOFs x 6).
+    w: [Vec<f64>; 3],
     schur: nalgebra::Cholesky<f64, nalgebra::Const<6>>,
 }
 
 impl Factor {
-    /// Factor `K - shift M` (`shift` below the lowest eigenvalue keeps it positive definite).
-    fn new(a: &BlockArrow, shift: f64) -> Result<Self, ModelError> {
+    fn empty() -> Self {
+        Self {
+            limbs: std::array::from_fn(|_| Band::zeros(0)),
+            w: std::array::from_fn(|_| Vec::new()),
+            schur: nalgebra::Cholesky::new_unchecked(Matrix6::identity()),
+        }
+    }
+
+    /// Factor `K - shift M` (`shift` below the lowest eigenvalue keeps it positive definite),
+    /// reusing this factor's storage.
+    fn refactor(&mut self, a: &BlockArrow, shift: f64) -> Result<(), ModelError> {
         let limb = a.dofs.limb_len();
         let not_pd = |dof| ModelError::NotPositiveDefinite {
             matrix: "stiffness",
             dof,
         };
-        let mut limbs = a.limb_stiffness.clone();
-        if shift != 0.0 {
-            for (k, m) in limbs.iter_mut().zip(&a.limb_mass) {
-                for (kv, mv) in k.data.iter_mut().zip(&m.data) {
+        let mut schur = a.platform_stiffness - a.platform_mass * shift;
+        for l in 0..3 {
+            let band = &mut self.limbs[l];
+            band.n = limb;
+            band.data.clear();
+            band.data.extend_from_slice(&a.limb_stiffness[l].data);
+            if shift != 0.0 {
+                for (kv, mv) in band.data.iter_mut().zip(&a.limb_mass[l].data) {
                     *kv -= shift * mv;
                 }
             }
-        }
-        let mut w: [DMatrix<f64>; 3] = std::array::from_fn(|_| DMatrix::zeros(limb, 6));
-        let mut schur = a.platform_stiffness - a.platform_mass * shift;
-        for l in 0..3 {
-            limbs[l]
-                .cholesky_in_place()
-                .map_err(|r| not_pd(l * limb + r))?;
+            band.cholesky_in_place().map_err(|r| not_pd(l * limb + r))?;
+            let w = &mut self.w[l];
+            w.clear();
+            w.resize(6 * limb, 0.0);
             for c in 0..6 {
-                let mut col = w[l].column_mut(c);
-                let col = col.as_mut_slice();
+                let col = &mut w[c * limb..(c + 1) * limb];
                 col[..3].copy_from_slice(a.coupling[l].column(c).as_slice());
-                limbs[l].forward(col);
+                band.forward(col);
             }
-            schur -= w[l].transpose() * &w[l];
+            for r in 0..6 {
+                for c in 0..=r {
+                    let d = dot(&w[r * limb..(r + 1) * limb], &w[c * limb..(c + 1) * limb]);
+                    schur[(r, c)] -= d;
+                    if r != c {
+                        schur[(c, r)] -= d;
+                    }
+                }
+            }
         }
-        let schur = nalgebra::Cholesky::new(schur).ok_or(not_pd(a.dofs.platform()))?;
-        Ok(Self { limbs, w, schur })
+        self.schur = nalgebra::Cholesky::new(schur).ok_or(not_pd(a.dofs.platform()))?;
+        Ok(())
     }
 
-    /// x = K^-1 b, in place.
+    /// x = K^-1 b, in place (no allocation).
     fn solve_in_place(&self, b: &mut [f64]) {
         let limb = self.limbs[0].len();
         let p = 3 * limb;
@@ -420,17 +438,18 @@ impl Factor {
         for l in 0..3 {
             let bl = &mut b[l * limb..(l + 1) * limb];
             self.limbs[l].forward(bl);
-            rhs -= self.w[l]
-                .tr_mul(&DVector::from_column_slice(bl))
-                .fixed_rows::<6>(0);
+            for (c, r) in rhs.iter_mut().enumerate() {
+                *r -= dot(&self.w[l][c * limb..(c + 1) * limb], bl);
+            }
         }
         let xp = self.schur.solve(&rhs);
         b[p..p + 6].copy_from_slice(xp.as_slice());
         for l in 0..3 {
             let bl = &mut b[l * limb..(l + 1) * limb];
-            let wx = &self.w[l] * xp;
-            for (v, d) in bl.iter_mut().zip(wx.iter()) {
-                *v -= d;
+            for (c, x) in xp.iter().enumerate() {
+                for (v, wv) in bl.iter_mut().zip(&self.w[l][c * limb..(c + 1) * limb]) {
+                    *v -= wv * x;
+                }
             }
             self.limbs[l].backward(bl);
         }
@@ -503,6 +522,7 @@ pub struct LowestModes {
 pub struct Workspace {
     /// The assembled blocks of the last pose.
     pub blocks: BlockArrow,
+    factor: Factor,
     q: DMatrix<f64>,
     z: DMatrix<f64>,
     mq: DMatrix<f64>,
@@ -513,6 +533,7 @@ impl Workspace {
     pub fn new(elements_per_limb: usize) -> Self {
         Self {
             blocks: BlockArrow::new(elements_per_limb),
+            factor: Factor::empty(),
             q: DMatrix::zeros(0, 0),
             z: DMatrix::zeros(0, 0),
             mq: DMatrix::zeros(0, 0),
@@ -569,13 +590,15 @@ pub fn solve_lowest(
     let max_dim = settings.max_dimension.clamp(block, n);
     // With a shift, fall back to none when K - shift M is not positive definite (the shift
     // is then above the lowest eigenvalue); a failure without shift is the model's.
-    let (factor, shift) = match settings.shift {
-        s if s > 0.0 => match Factor::new(a, s) {
-            Ok(f) => (f, s),
-            Err(_) => (Factor::new(a, 0.0)?, 0.0),
-        },
-        _ => (Factor::new(a, 0.0)?, 0.0),
+    let factor = &mut ws.factor;
+    let shift = match settings.shift {
+        s if s > 0.0 && factor.refactor(a, s).is_ok() => s,
+        _ => {
+            factor.refactor(a, 0.0)?;
+            0.0
+        }
     };
+    let factor = &ws.factor;
 
     let (q, z, mq) = (&mut ws.q, &mut ws.z, &mut ws.mq);
     if q.shape() != (n, max_dim) {
@@ -639,9 +662,9 @@ pub fn solve_lowest(
             }
             q.set_column(dim, &w);
             mq.column_mut(dim).copy_from_slice(&mw);
-            let mut zc = mw.clone();
-            factor.solve_in_place(&mut zc);
-            z.column_mut(dim).copy_from_slice(&zc);
+            let mut zc = z.column_mut(dim);
+            zc.copy_from_slice(&mw);
+            factor.solve_in_place(zc.as_mut_slice());
             dim += 1;
         }
         if dim == block_start {
@@ -732,7 +755,8 @@ mod tests {
         let mut blocks = BlockArrow::new(params.mesh.elements_per_limb);
         assemble_into(&params, &Pose::from_deg_mm(30.0, 35.0, 775.0), &mut blocks).unwrap();
         let (k, _) = blocks.to_dense();
-        let factor = Factor::new(&blocks, 0.0).unwrap();
+        let mut factor = Factor::empty();
+        factor.refactor(&blocks, 0.0).unwrap();
         let n = k.nrows();
         let mut b = vec![0.0; n];
         start_vector(n, 3, &mut b);
