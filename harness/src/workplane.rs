@@ -247,9 +247,9 @@ impl WorkPlaneMap {
         }
     }
 
-    /// Write the CSV form: one row per point.
-    pub fn write_csv(&self, path: &Path) -> anyhow::Result<()> {
-        let mut w = csv::Writer::from_path(path)?;
+    /// Write the CSV form: one row per point (see [`create_output`] for `force`).
+    pub fn write_csv(&self, path: &Path, force: bool) -> anyhow::Result<()> {
+        let mut w = csv::Writer::from_writer(create_output(path, force)?);
         let mut header: Vec<String> = ["theta_x_deg", "theta_y_deg", "psi_deg", "theta_deg"]
             .map(String::from)
             .to_vec();
@@ -316,6 +316,33 @@ pub struct MapPointReport {
     pub reachable: bool,
     /// Why it is marked.
     pub marks: Vec<String>,
+}
+
+/// Open `path` for writing: a new file, or, with `force`, replacing one. The folder's files
+/// were checked before the work began; a file that appeared since (a second run into the same
+/// folder) is refused, not replaced.
+pub fn create_output(path: &Path, force: bool) -> anyhow::Result<std::fs::File> {
+    let mut o = std::fs::OpenOptions::new();
+    o.write(true);
+    if force {
+        o.create(true).truncate(true);
+    } else {
+        o.create_new(true);
+    }
+    o.open(path).map_err(|e| {
+        anyhow::anyhow!(
+            "writing {}: {e} (pass --force to replace it)",
+            path.display()
+        )
+    })
+}
+
+/// Write `text` to a new file at `path` (see [`create_output`]).
+pub fn write_output(path: &Path, text: &str, force: bool) -> anyhow::Result<()> {
+    use std::io::Write;
+    create_output(path, force)?
+        .write_all(text.as_bytes())
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))
 }
 
 /// A fresh folder `<logs>/<stem>`, `<stem>-2`, ... (under `COVALID_LOGS_DIR`, default

@@ -62,8 +62,9 @@ fn map_points_are_the_fe_frequencies() {
         assert!((ty - theta * psi.to_radians().sin()).abs() < 1e-9);
         assert!(theta <= 40.0 + 1e-9);
         let f = f64s(&p["frequencies_hz"]);
-        // Every seventh point against the dense path (all 81 take a few seconds unoptimised).
-        if k % 7 == 0 {
+        // Every seventh point and the symmetric centre against the dense path (all 81 take a
+        // few seconds unoptimised).
+        if k % 7 == 0 || theta == 0.0 {
             let dense = analyze(
                 &params,
                 &Pose::from_deg_mm(psi, theta, 775.0),
@@ -135,6 +136,9 @@ fn map_refuses_bad_input_and_keeps_existing_files() {
         (vec!["map", "--z", "2000", "--no-files"], "--z = 2000"),
         (vec!["map", "--z", "1140", "--no-files"], "unreachable"),
         (vec!["map", "--grid", "1", "--no-files"], "--grid"),
+        // 2 x 2 has no point inside the disc.
+        (vec!["map", "--grid", "2", "--no-files"], "--grid"),
+        (vec!["sweep", "--lambda-max", "1e4", "--no-files"], "--lambda-max = 10000"),
         (vec!["map", "--modes", "0", "--no-files"], "--modes"),
         (
             vec!["sweep", "--lambda-min", "0", "--no-files"],
@@ -258,7 +262,8 @@ fn f1min_sensitivity_is_the_derivative_of_the_map_minimum() {
             .fold(f64::INFINITY, f64::min)
     };
     let base = A3Params::prototype();
-    assert!((min["f1min_hz"].as_f64().unwrap() - f1min(&base)).abs() < 1e-9);
+    // The same solver on the same grid: identical to the last bit.
+    assert_eq!(min["f1min_hz"].as_f64().unwrap(), f1min(&base));
     let params = doc["poses"][0]["parameters"].as_array().unwrap();
     // (parameter, SI units per the field's unit)
     for (k, (parameter, si_per_unit)) in [
@@ -311,6 +316,9 @@ fn unreachable_poses_are_marked_and_can_be_excluded() {
     assert!(!marked.is_empty());
     for p in &marked {
         assert!(!p["marks"].as_array().unwrap().is_empty());
+        // The platform plate is reached only at large tilts: theta >= 30 deg on the 41 x 41
+        // grid; 20 deg leaves room for this coarser grid's points, and a mark near home
+        // would be a wrong one.
         assert!(p["theta_deg"].as_f64().unwrap() >= 20.0);
     }
     let excluded = run(&["--exclude-unreachable"]);

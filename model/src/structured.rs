@@ -611,20 +611,26 @@ pub fn solve_lowest(
     // Candidates of the next block: the start block, then A applied to the last block.
     // Start block: the platform's static deflection shapes under its own inertia loads
     // (K^-1 M e for the platform's x and y translations and rotation about z, the motions
-    // that dominate the lowest modes), then pseudo-random vectors for any further columns, so
-    // that no mode is missed by symmetry.
+    // that dominate the lowest modes), each mixed with a pseudo-random vector, then
+    // pseudo-random vectors for any further columns, so that no mode is missed by symmetry.
     let p = a.dofs.platform();
     let mut pending: Vec<Vec<f64>> = (0..block)
         .map(|c| {
             let mut v = vec![0.0; n];
-            match (settings.physical_start, c) {
-                (true, 0..=2) => {
-                    let mut e = vec![0.0; n];
-                    e[p + [0, 1, 5][c]] = 1.0;
-                    a.mul_mass(&e, &mut v);
-                    factor.solve_in_place(&mut v);
+            start_vector(n, c, &mut v);
+            if settings.physical_start && c < 3 {
+                // The deflection, with the pseudo-random vector mixed in at 0.3 of its norm:
+                // a mode of another symmetry class than the platform's x, y, rz (the axial or
+                // torsion mode of a symmetric design) still has a component to grow.
+                let mut e = vec![0.0; n];
+                e[p + [0, 1, 5][c]] = 1.0;
+                let mut d = vec![0.0; n];
+                a.mul_mass(&e, &mut d);
+                factor.solve_in_place(&mut d);
+                let (nd, nv) = (dot(&d, &d).sqrt(), dot(&v, &v).sqrt());
+                for (vi, di) in v.iter_mut().zip(&d) {
+                    *vi = di / nd + 0.3 * *vi / nv;
                 }
-                _ => start_vector(n, c, &mut v),
             }
             v
         })
@@ -671,22 +677,42 @@ pub fn solve_lowest(
             return Err(ModelError::EigenNoConvergence);
         }
 
-        if dim > modes && dim >= 2 * block.min(max_dim) {
+        if dim > modes && dim >= (2 * block).min(max_dim) {
             let t = mq.columns(0, dim).tr_mul(&z.columns(0, dim));
             let t = (&t + t.transpose()) * 0.5;
             let eig = SymmetricEigen::new(t);
             let mut order: Vec<usize> = (0..dim).collect();
             // Largest mu first: the lowest frequencies.
             order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+            // With a shift, a Ritz value at or below zero is a mode below the shift (K - sigma M
+            // was indefinite yet factored, within rounding of omega_1^2): solve again unshifted.
+            if shift > 0.0 && eig.eigenvalues.iter().any(|&m| m <= 0.0) {
+                let unshifted = KrylovParams {
+                    shift: 0.0,
+                    ..*settings
+                };
+                return solve_lowest(modes, &unshifted, ws);
+            }
+            // The residuals checked: the modes asked for, and the next one too when it lies
+            // within 1 % of the last (a near-degenerate pair converges as a pair; checking one
+            // alone would bound its error only by residual^2 / their small gap).
+            let checked = if order.len() > modes
+                && (eig.eigenvalues[order[modes - 1]] - eig.eigenvalues[order[modes]]).abs()
+                    <= 0.01 * eig.eigenvalues[order[modes - 1]]
+            {
+                modes + 1
+            } else {
+                modes
+            };
             let ritz: Vec<f64> = order
                 .iter()
-                .take(modes)
+                .take(checked)
                 .map(|&j| eig.eigenvalues[j])
                 .collect();
             // The residuals cost a product with M each: look at them only once the Ritz values
             // have settled to `tolerance` relative between blocks (Ritz values converge as the
             // residual squared, so the residuals are then near sqrt(tolerance) and falling).
-            let settled = previous_ritz.len() == modes
+            let settled = previous_ritz.len() == checked
                 && ritz
                     .iter()
                     .zip(&previous_ritz)
@@ -694,7 +720,7 @@ pub fn solve_lowest(
             previous_ritz = ritz;
             // Residual of the M-unit Ritz pair (mu, x): |A x - mu x|_M / mu.
             let converged = settled
-                && order.iter().take(modes).all(|&j| {
+                && order.iter().take(checked).all(|&j| {
                     let y = eig.eigenvectors.column(j);
                     let mu = eig.eigenvalues[j];
                     let r = z.columns(0, dim) * y - (q.columns(0, dim) * y) * mu;

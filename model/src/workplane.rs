@@ -22,7 +22,7 @@ pub struct Grid {
     pub z_m: f64,
     /// Largest tilt, rad.
     pub theta_max_rad: f64,
-    /// Points per side, N >= 2 (odd N puts a point on theta = 0).
+    /// Points per side, N >= 3 (odd N puts a point on theta = 0).
     pub points_per_side: usize,
 }
 
@@ -47,11 +47,11 @@ impl Grid {
     /// to the rounding of the grid coordinates.
     pub fn points(&self) -> Result<Vec<GridPoint>, ModelError> {
         let n = self.points_per_side;
-        if n < 2 {
+        if n < 3 {
             return Err(ModelError::InvalidParameter {
                 name: "grid.points_per_side",
                 value: n as f64,
-                allowed: "at least 2",
+                allowed: "at least 3 (a 2 x 2 grid has no point inside the disc)",
             });
         }
         if !(self.theta_max_rad.is_finite() && self.theta_max_rad > 0.0) {
@@ -92,8 +92,9 @@ impl Grid {
 /// `progress` is called once per finished point, from any worker. Unless `settings` gives a
 /// shift, the map takes 0.7 omega_1^2 of its first point (see the body).
 ///
-/// The first error (an unreachable pose, a matrix that is not positive definite) stops the
-/// map and is returned with the point it happened at.
+/// An error (an unreachable pose, a matrix that is not positive definite) stops the map and
+/// is returned with the point it happened at (which one, when several fail, depends on the
+/// workers' order).
 pub fn frequencies(
     params: &A3Params,
     points: &[GridPoint],
@@ -106,8 +107,8 @@ pub fn frequencies(
     };
     // A spectral shift of 0.7 omega_1^2 at the first point: omega_1 varies over a work plane
     // by a few per cent here (20 % with the R joints free about their axes), so the shift
-    // stays below every point's omega_1^2 and the space needs 15 to 18 vectors instead of 21
-    // to 24 (measured, K = 2). A point where it does not (K - shift M indefinite) is solved
+    // stays below every point's omega_1^2 and the space needs 12 vectors instead of 15
+    // (measured, K = 2, with the platform start of `structured`). A point where it does not (K - shift M indefinite) is solved
     // without shift; either way the result is the same to the solver's tolerance.
     let mut settings = *settings;
     if settings.shift == 0.0 {

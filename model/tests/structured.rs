@@ -158,3 +158,71 @@ fn map_frequencies_match_the_dense_solution() {
         }
     }
 }
+
+/// Designs where the start block could miss a mode or the shift could pass the first
+/// eigenvalue: an exactly symmetric platform (I_pu0 = I_pv0) whose torsion about w is the
+/// lowest mode (a heavy I_pw0), at the symmetric home pose, for K = 1 and 2 with the map's
+/// settings; a shift forced above omega_1^2 (1.5 times, and just above it); and K = 1 at the
+/// prototype's home pose, where modes 1 and 2 are 5.4e-5 apart. Each against the dense path
+/// to 1e-10 (see `lowest_modes_match_the_dense_solution`).
+#[test]
+fn symmetric_designs_and_bad_shifts_still_give_the_lowest_modes() {
+    let mut torsion = A3Params::prototype();
+    torsion.platform.inertia_kg_m2 = nalgebra::Vector3::new(3.7, 3.7, 400.0);
+    let proto = A3Params::prototype();
+    let home = Pose::from_deg_mm(0.0, 0.0, 775.0);
+    let dense = |p: &A3Params, k: usize| {
+        let a = assemble(p, &home).unwrap();
+        modal::solve(&a.stiffness, &a.mass, &ModalParams { modes: k }).unwrap()
+    };
+    let reference = dense(&torsion, 3);
+    // The case must be what it claims: torsion (platform rotation about z) is mode 1.
+    let p = covalid_model::DofMap {
+        elements_per_limb: torsion.mesh.elements_per_limb,
+    }
+    .platform();
+    let shape = reference.shape(0);
+    assert!(shape[p + 5].abs() > 10.0 * shape[p].abs().max(shape[p + 1].abs()));
+    let w1 = reference.eigenvalues[0];
+    let proto_w1 = dense(&proto, 1).eigenvalues[0];
+    let cases: Vec<(&str, A3Params, usize, KrylovParams)> = vec![
+        ("torsion K=1", torsion, 1, KrylovParams::frequencies_only()),
+        ("torsion K=2", torsion, 2, KrylovParams::frequencies_only()),
+        (
+            "shift 1.5 w1^2",
+            torsion,
+            2,
+            KrylovParams {
+                shift: 1.5 * w1,
+                ..KrylovParams::frequencies_only()
+            },
+        ),
+        (
+            "shift just above w1^2",
+            proto,
+            2,
+            KrylovParams {
+                shift: proto_w1 * (1.0 + 1e-9),
+                ..KrylovParams::frequencies_only()
+            },
+        ),
+        ("prototype K=1", proto, 1, KrylovParams::frequencies_only()),
+    ];
+    for (name, params, k, settings) in cases {
+        let mut ws = Workspace::new(params.mesh.elements_per_limb);
+        let fast = lowest_modes(&params, &home, k, &settings, &mut ws).unwrap();
+        let d = dense(&params, k);
+        for (j, (f, g)) in fast
+            .frequencies_hz
+            .iter()
+            .zip(&d.frequencies_hz)
+            .enumerate()
+        {
+            assert!(
+                ((f - g) / g).abs() <= 1e-10,
+                "{name} mode {}: {f} vs {g}",
+                j + 1
+            );
+        }
+    }
+}

@@ -12,7 +12,9 @@ use super::{
 use crate::{
     plot, record,
     scenario::{self, Scenario},
-    workplane::{MapSpec, WorkPlaneMap, compute_map, fresh_output_dir, prepare_output},
+    workplane::{
+        MapSpec, WorkPlaneMap, compute_map, fresh_output_dir, prepare_output, write_output,
+    },
 };
 
 #[derive(Debug, Clone, clap::Args)]
@@ -28,7 +30,7 @@ pub struct MapArgs {
     pub theta_max: Option<f64>,
     /// Grid points per side: N x N over [-theta_max, theta_max]^2, the disc theta <= theta_max
     /// kept (odd N puts a point on theta = 0).
-    #[arg(long, value_name = "N", default_value_t = 41, value_parser = clap::value_parser!(u32).range(2..=401))]
+    #[arg(long, value_name = "N", default_value_t = 41, value_parser = clap::value_parser!(u32).range(3..=401))]
     pub grid: u32,
     /// Lowest modes per pose.
     #[arg(long, value_name = "K", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=12))]
@@ -212,15 +214,17 @@ pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
         );
     }
     if let Some(dir) = &out_dir {
-        map.write_csv(&files[0]).map_err(Failure::internal)?;
-        std::fs::write(
-            &files[1],
-            serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n",
-        )
-        .map_err(|e| Failure::internal(anyhow::anyhow!("writing {}: {e}", files[1].display())))?;
+        let force = args.record.force;
+        map.write_csv(&files[0], force).map_err(Failure::internal)?;
+        let json = serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n";
+        write_output(&files[1], &json, force).map_err(Failure::internal)?;
         let figure = map.figure(&scenario.name);
-        for j in 0..spec.modes {
-            plot::map_png(&figure, j, &files[2 + j], true).map_err(Failure::internal)?;
+        if map.extremes().is_none() {
+            eprintln!("no PNG plots: every pose is marked unreachable and excluded");
+        } else {
+            for j in 0..spec.modes {
+                plot::map_png(&figure, j, &files[2 + j], force).map_err(Failure::internal)?;
+            }
         }
         eprintln!("files: {}", dir.display());
     }

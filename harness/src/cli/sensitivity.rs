@@ -44,7 +44,7 @@ pub struct SensitivityArgs {
     #[arg(long, conflicts_with = "pose")]
     pub f1min: bool,
     /// Grid points per side of the --f1min map.
-    #[arg(long, value_name = "N", default_value_t = 41, value_parser = clap::value_parser!(u32).range(2..=401), requires = "f1min")]
+    #[arg(long, value_name = "N", default_value_t = 41, value_parser = clap::value_parser!(u32).range(3..=401), requires = "f1min")]
     pub grid: u32,
 }
 
@@ -347,6 +347,16 @@ fn tables(scenario: &Scenario, r: &Report) -> String {
              (theta_x, theta_y) = ({:.1}, {:.1}) deg: its sensitivities are Eq. 15's for f1 there\n",
             m.f1min_hz, m.z_mm, m.theta_max_deg, m.grid, m.grid, m.theta_x_deg, m.theta_y_deg
         );
+        if r.poses
+            .first()
+            .is_some_and(|p| p.degenerate_clusters.iter().any(|c| c.contains(&1)))
+        {
+            let _ = writeln!(
+                out,
+                "note: f1 is degenerate there; the values below are the derivative of the \
+                 cluster's mean, not of f1min, whose derivative is one-sided\n"
+            );
+        }
     }
     for (i, pose) in r.poses.iter().enumerate() {
         if i > 0 {

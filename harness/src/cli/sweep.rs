@@ -17,7 +17,7 @@ use crate::{
     figures::{SweepFigure, SweepSeries},
     plot, record,
     scenario::{self, Scenario},
-    workplane::{MapPose, work_plane_f1min},
+    workplane::{MapPose, create_output, work_plane_f1min, write_output},
 };
 
 /// Which sweeps to run.
@@ -56,7 +56,7 @@ pub struct SweepArgs {
     #[arg(long, value_enum, default_value_t = SweepKind::All)]
     pub kind: SweepKind,
     /// Grid points per side of each work-plane map (f1min is the minimum over its disc).
-    #[arg(long, value_name = "N", default_value_t = 21, value_parser = clap::value_parser!(u32).range(2..=401))]
+    #[arg(long, value_name = "N", default_value_t = 21, value_parser = clap::value_parser!(u32).range(3..=401))]
     pub grid: u32,
     /// Height of the work plane, mm [default: the scenario's geometry.h_max_mm].
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
@@ -163,9 +163,12 @@ pub struct SweepReport {
 
 fn lambdas(args: &SweepArgs) -> Result<Vec<f64>, Failure> {
     let (a, b) = (args.lambda_min, args.lambda_max);
-    if !(a.is_finite() && b.is_finite() && a > 0.0 && b > a) {
+    // 1e-3 to 1e3: three decades either way cover any design study; beyond them a joint is
+    // effectively rigid or absent, and K loses the positive definiteness the solver needs.
+    if !(a.is_finite() && b.is_finite() && a >= 1e-3 && b > a && b <= 1e3) {
         return Err(Failure::input(anyhow::anyhow!(
-            "--lambda-min = {a}, --lambda-max = {b}: not allowed: 0 < lambda-min < lambda-max"
+            "--lambda-min = {a}, --lambda-max = {b}: not allowed: \
+             1e-3 <= lambda-min < lambda-max <= 1e3"
         )));
     }
     let n = args.lambda_steps as usize;
@@ -460,14 +463,12 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
     }
     let figs = figures(&report, &scenario);
     if let Some(dir) = &out_dir {
-        write_csv(&report, &files[0]).map_err(Failure::internal)?;
-        std::fs::write(
-            &files[1],
-            serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n",
-        )
-        .map_err(|e| Failure::internal(anyhow::anyhow!("writing {}: {e}", files[1].display())))?;
+        let force = args.record.force;
+        write_csv(&report, &files[0], force).map_err(Failure::internal)?;
+        let json = serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n";
+        write_output(&files[1], &json, force).map_err(Failure::internal)?;
         for (i, (_, fig)) in figs.iter().enumerate() {
-            plot::sweep_png(fig, &files[2 + i], true).map_err(Failure::internal)?;
+            plot::sweep_png(fig, &files[2 + i], force).map_err(Failure::internal)?;
         }
         eprintln!("files: {}", dir.display());
     }
@@ -479,8 +480,8 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn write_csv(report: &SweepReport, path: &std::path::Path) -> anyhow::Result<()> {
-    let mut w = csv::Writer::from_path(path)?;
+fn write_csv(report: &SweepReport, path: &std::path::Path, force: bool) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_writer(create_output(path, force)?);
     w.write_record([
         "figure",
         "curve",
