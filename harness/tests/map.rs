@@ -138,7 +138,10 @@ fn map_refuses_bad_input_and_keeps_existing_files() {
         (vec!["map", "--grid", "1", "--no-files"], "--grid"),
         // 2 x 2 has no point inside the disc.
         (vec!["map", "--grid", "2", "--no-files"], "--grid"),
-        (vec!["sweep", "--lambda-max", "1e4", "--no-files"], "--lambda-max = 10000"),
+        (
+            vec!["sweep", "--lambda-max", "1e4", "--no-files"],
+            "--lambda-max = 10000",
+        ),
         (vec!["map", "--modes", "0", "--no-files"], "--modes"),
         (
             vec!["sweep", "--lambda-min", "0", "--no-files"],
