@@ -108,8 +108,9 @@ pub fn frequencies(
     // A spectral shift of 0.7 omega_1^2 at the first point: omega_1 varies over a work plane
     // by a few per cent here (20 % with the R joints free about their axes), so the shift
     // stays below every point's omega_1^2 and the space needs 12 vectors instead of 15
-    // (measured, K = 2, with the platform start of `structured`). A point where it does not (K - shift M indefinite) is solved
-    // without shift; either way the result is the same to the solver's tolerance.
+    // (measured, K = 2, with the platform start of `structured`). A point where it does not
+    // (K - shift M indefinite, or a Ritz value below the shift) is solved without shift;
+    // either way the result is the same to the solver's tolerance.
     let mut settings = *settings;
     if settings.shift == 0.0 {
         let mut ws = Workspace::new(params.mesh.elements_per_limb);
