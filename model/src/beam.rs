@@ -153,12 +153,20 @@ pub fn local_matrices(s: &BeamSection, l: f64) -> (Matrix12, Matrix12) {
 
 /// Rotate local element matrices into the global frame: `T^T A T` with
 /// `T = blockdiag(Λ, Λ, Λ, Λ)`, where the rows of `Λ` are e1, e2, e3 in global components.
+///
+/// T is block diagonal, so each 3 x 3 block is transformed alone, `Λ^T A_ab Λ` (a quarter of
+/// the work of the two dense 12 x 12 products; the map's assembly does this per pose).
 pub fn to_global(local: &Matrix12, lambda: &Matrix3<f64>) -> Matrix12 {
-    let mut t = Matrix12::zeros();
-    for b in 0..4 {
-        t.fixed_view_mut::<3, 3>(3 * b, 3 * b).copy_from(lambda);
+    let mut out = Matrix12::zeros();
+    let lt = lambda.transpose();
+    for a in 0..4 {
+        for b in 0..4 {
+            let block = local.fixed_view::<3, 3>(3 * a, 3 * b);
+            out.fixed_view_mut::<3, 3>(3 * a, 3 * b)
+                .copy_from(&(lt * block * lambda));
+        }
     }
-    t.transpose() * local * t
+    out
 }
 
 #[cfg(test)]
@@ -177,6 +185,22 @@ mod tests {
             torsion_constant_m4: 3.3e-5,
             polar_m4: 5.5e-5,
             shear_coefficients: shear,
+        }
+    }
+
+    /// The blockwise transform equals T^T A T with the dense block-diagonal T.
+    #[test]
+    fn blockwise_transform_is_the_dense_one() {
+        let (k, m) = local_matrices(&section(Some((0.6, 0.4))), 0.3);
+        let lambda = crate::kinematics::euler_zxz(0.3, 0.7, -1.1);
+        let mut t = Matrix12::zeros();
+        for b in 0..4 {
+            t.fixed_view_mut::<3, 3>(3 * b, 3 * b).copy_from(&lambda);
+        }
+        for a in [k, m] {
+            let dense = t.transpose() * a * t;
+            // Same products summed in another order: rounding only.
+            assert!((to_global(&a, &lambda) - dense).amax() <= 1e-13 * dense.amax());
         }
     }
 
