@@ -202,17 +202,12 @@ pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
     bar.finish_and_clear();
 
     let report = map.report(&scenario.name, scenario.params.mesh.elements_per_limb);
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).map_err(Failure::internal)?
-        );
+    let text = if args.json {
+        serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n"
     } else {
-        print!(
-            "{}",
-            table(&scenario, &map, pool.current_num_threads(), elapsed)
-        );
-    }
+        table(&scenario, &map, pool.current_num_threads(), elapsed)
+    };
+    super::emit(&text)?;
     if let Some(dir) = &out_dir {
         let force = args.record.force;
         map.write_csv(&files[0], force).map_err(Failure::internal)?;

@@ -91,6 +91,17 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// Write `text` to stdout; a reader that stops early (`| head`) is not an error.
+fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure::internal(
+            anyhow::Error::new(e).context("writing to stdout"),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Parse `PSI_DEG,THETA_DEG,Z_MM` (clap value parser: its errors exit with code 2).
 fn parse_pose(text: &str) -> Result<crate::scenario::PoseSpec, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();

@@ -4,7 +4,7 @@
 //! The numbers come from `covalid_model::sensitivity::sensitivity_table` (SI); this file names
 //! each parameter by its TOML field, converts to the field's unit and prints.
 
-use std::{fmt::Write as _, io::Write as _, process::ExitCode};
+use std::{fmt::Write as _, process::ExitCode};
 
 use anyhow::Context;
 use covalid_model::{
@@ -280,15 +280,7 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode, Failure> {
     } else {
         tables(&scenario, &report)
     };
-    // A reader that stops early (`| head`) is not an error.
-    match std::io::stdout().lock().write_all(text.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            return Err(Failure::internal(
-                anyhow::Error::new(e).context("writing to stdout"),
-            ));
-        }
-        _ => {}
-    }
+    super::emit(&text)?;
     Ok(ExitCode::SUCCESS)
 }
 

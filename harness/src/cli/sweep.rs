@@ -453,14 +453,12 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
         nominal_f1min_hz: nominal,
         curves: reports,
     };
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).map_err(Failure::internal)?
-        );
+    let text = if args.json {
+        serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n"
     } else {
-        print!("{}", table(&report, maps, per_map, elapsed));
-    }
+        table(&report, maps, per_map, elapsed)
+    };
+    super::emit(&text)?;
     let figs = figures(&report, &scenario);
     if let Some(dir) = &out_dir {
         let force = args.record.force;
