@@ -397,3 +397,29 @@ fn run_json_has_the_documented_fields() {
         assert_eq!(m["pass"], true, "{m}");
     }
 }
+
+/// A reader that closes its end early (`covalid modes | head -1`) ends the output, not the
+/// program: no panic, exit 0.
+#[test]
+fn an_early_closed_stdout_is_not_a_panic() {
+    use std::process::{Command, Stdio};
+    let logs = tempfile::tempdir().unwrap();
+    for args in [
+        vec!["modes", "--no-rrd"],
+        vec!["map", "--grid", "5", "--no-files"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_covalid"))
+            .args(&args)
+            .current_dir(common::root())
+            .env("COVALID_LOGS_DIR", logs.path())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}

@@ -2,6 +2,7 @@
 //! per pose and a summary. Exit 0 when all agree, 1 when one disagrees, 2 when a scenario or
 //! the folder is bad input (the others still run).
 
+use super::out;
 use std::{path::PathBuf, process::ExitCode};
 
 use super::{EXIT_BAD_INPUT, EXIT_DISAGREEMENT, Failure, run::failure};
@@ -52,7 +53,7 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
                     let worst = |f: fn(&crate::compare::ModeComparison) -> f64| {
                         v.verdict.modes.iter().map(f).fold(0.0, f64::max)
                     };
-                    println!(
+                    out!(
                         "{:<12} {label}: max |eigen-FE| {:.3} %, max |FFT-eigen| {:.3} %, min MAC {:.3}",
                         if v.verdict.pass { "agree" } else { "DISAGREE" },
                         worst(|m| m.eigen_gap_pct.abs()),
@@ -75,7 +76,7 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
             }
         }
     }
-    println!(
+    out!(
         "check: {agree} of {} scenario poses agree, {disagree} disagree, {bad} could not run (bad input)",
         agree + disagree + bad
     );

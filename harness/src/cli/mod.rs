@@ -91,6 +91,20 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// `println!` that does not panic when stdout is closed early (`covalid modes | head`): the
+/// rest of the output is dropped, as `head` asked.
+macro_rules! out {
+    () => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock());
+    }};
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+pub(crate) use out;
+
 /// Write `text` to stdout; a reader that stops early (`| head`) is not an error.
 fn emit(text: &str) -> Result<(), Failure> {
     use std::io::Write;

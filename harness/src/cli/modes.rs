@@ -1,6 +1,7 @@
 //! `covalid modes`: the FE model's lowest modes at one pose, as a table or JSON, optionally
 //! with K, M and the DOF map exported.
 
+use super::out;
 use std::{path::PathBuf, process::ExitCode};
 
 use anyhow::Context;
@@ -103,7 +104,7 @@ pub fn run(args: &ModesArgs) -> Result<ExitCode, Failure> {
         let text = serde_json::to_string_pretty(&report)
             .context("serialising the report")
             .map_err(Failure::internal)?;
-        println!("{text}");
+        out!("{text}");
     } else {
         print_table(&report);
     }
@@ -132,7 +133,7 @@ fn dominant_platform_motion(split: &[f64; 6]) -> String {
 }
 
 fn print_table(r: &ModesReport) {
-    println!(
+    out!(
         "{}: psi {} deg, theta {} deg, z {} mm  ({} DOFs, {} {} elements per limb{})",
         r.scenario,
         r.pose.psi_deg,
@@ -147,7 +148,7 @@ fn print_table(r: &ModesReport) {
             ""
         },
     );
-    println!(
+    out!(
         "limb d (mm): {}",
         r.limbs
             .iter()
@@ -155,16 +156,23 @@ fn print_table(r: &ModesReport) {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    println!();
-    println!(
+    out!();
+    out!(
         "{:>4} {:>10} {:>9}  {:>14} {:>6}  {:>6} {:>6} {:>6}  platform motion",
-        "mode", "freq Hz", "modal kg", "kinetic %: plat", "limbs", "bodies", "S jnt", "R jnt"
+        "mode",
+        "freq Hz",
+        "modal kg",
+        "kinetic %: plat",
+        "limbs",
+        "bodies",
+        "S jnt",
+        "R jnt"
     );
     for m in &r.modes {
         let k = &m.kinetic_energy_share;
         let s = &m.strain_energy_share;
         let sum = |v: &[f64; 3]| v.iter().sum::<f64>();
-        println!(
+        out!(
             "{:>4} {:>10.3} {:>9.1}  {:>15} {:>6}  {:>6} {:>6} {:>6}  {}",
             m.mode,
             m.frequency_hz,
@@ -177,11 +185,11 @@ fn print_table(r: &ModesReport) {
             dominant_platform_motion(&k.platform_split_xyz_uvw),
         );
     }
-    println!();
-    println!(
+    out!();
+    out!(
         "kinetic energy: platform / limbs (with joint masses); strain energy: limb bodies / S joints / R joints."
     );
-    println!(
+    out!(
         "modal mass: shape scaled to a largest nodal translation of 1 m. --json for per-limb shares."
     );
 }

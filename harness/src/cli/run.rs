@@ -1,6 +1,7 @@
 //! `covalid run`: the FE model and the rapier twin at one pose, paired mode by mode, with a
 //! verdict. Exit 0 when every paired mode passes, 1 when one fails.
 
+use super::out;
 use std::process::ExitCode;
 
 use anyhow::Context;
@@ -126,11 +127,14 @@ fn opt(x: Option<f64>, width: usize, prec: usize) -> String {
 /// The verdict table for people.
 pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
     let sim = &v.config.sim;
-    println!(
+    out!(
         "{}: psi {} deg, theta {} deg, z {} mm",
-        scenario.name, v.pose.psi_deg, v.pose.theta_deg, v.pose.z_mm
+        scenario.name,
+        v.pose.psi_deg,
+        v.pose.theta_deg,
+        v.pose.z_mm
     );
-    println!(
+    out!(
         "twin: {} segments per limb, dt {:.3e} s x {} substeps x {} sweeps, {:.0} Hz sampling, {:.3} s after each of {} impulses",
         v.config.segments_per_limb,
         sim.dt_s,
@@ -140,8 +144,8 @@ pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
         sim.duration_s,
         v.twin.runs.len()
     );
-    println!();
-    println!(
+    out!();
+    out!(
         "{:>4} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>6}  verdict",
         "mode",
         "FE Hz",
@@ -154,7 +158,7 @@ pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
         "MAC"
     );
     for m in &v.verdict.modes {
-        println!(
+        out!(
             "{:>4} {:>10.3} {:>10.3} {} {} {:>+8.3} {} {} {:>6.3}  {}",
             m.mode,
             m.fe_hz,
@@ -173,12 +177,14 @@ pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
         );
     }
     let t = &scenario.tolerances;
-    println!();
-    println!(
+    out!();
+    out!(
         "tolerances: |eigen - FE| <= {} %, |FFT - eigen| <= {} %, MAC >= {}",
-        t.eigen_vs_fe_pct, t.fft_vs_eigen_pct, t.mac_min
+        t.eigen_vs_fe_pct,
+        t.fft_vs_eigen_pct,
+        t.mac_min
     );
-    println!(
+    out!(
         "verdict: {}",
         if v.verdict.pass {
             "agreement"
@@ -203,7 +209,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         let text = serde_json::to_string_pretty(&RunReport::new(&scenario, &v))
             .context("serialising the report")
             .map_err(Failure::internal)?;
-        println!("{text}");
+        out!("{text}");
     } else {
         print_table(&scenario, &v);
     }
