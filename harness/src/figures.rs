@@ -388,6 +388,21 @@ impl SweepSeries {
     }
 }
 
+/// Okabe-Ito colours (distinct to colour-blind readers), then black: series `k`'s colour in
+/// both the PNG plots and the recordings, cycling.
+pub fn series_colour(k: usize) -> [u8; 3] {
+    const COLOURS: [[u8; 3]; 7] = [
+        [0, 114, 178],
+        [213, 94, 0],
+        [0, 158, 115],
+        [204, 121, 167],
+        [230, 159, 0],
+        [86, 180, 233],
+        [0, 0, 0],
+    ];
+    COLOURS[k % COLOURS.len()]
+}
+
 /// Viridis (matplotlib's default colour map: perceptually uniform, legible in grey and to
 /// colour-blind readers) at `t` in [0, 1], clamped, as 8-bit RGB. The eight stops are
 /// matplotlib's values at k/7, as plotters 0.3.7 lists them; linear interpolation between them

@@ -18,7 +18,7 @@ use plotters::{
 
 use crate::figures::{
     Corner, FigureError, MapFigure, SweepFigure, colour_range, format_at, grid_decimals,
-    nice_ticks, tick_decimals, viridis,
+    nice_ticks, series_colour, tick_decimals, viridis,
 };
 
 /// Size of a map PNG, px (width, height).
@@ -455,17 +455,6 @@ fn disc_polygon(t: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Okabe-Ito colours (distinct to colour-blind readers), then black; series cycle through.
-const SERIES_COLOURS: [[u8; 3]; 7] = [
-    [0, 114, 178],
-    [213, 94, 0],
-    [0, 158, 115],
-    [204, 121, 167],
-    [230, 159, 0],
-    [86, 180, 233],
-    [0, 0, 0],
-];
-
 /// The marker of series `k`: filled circle, triangle, square, then hollow ones, a cross.
 fn series_marker<DB: DrawingBackend>(
     k: usize,
@@ -630,7 +619,7 @@ where
         );
     }
     for (k, s) in fig.series.iter().enumerate() {
-        let c = rgb(SERIES_COLOURS[k % SERIES_COLOURS.len()]);
+        let c = rgb(series_colour(k));
         let style = c.stroke_width(2);
         for run in s.runs() {
             match series_dash(k) {

@@ -30,7 +30,7 @@ use rerun::{
 
 use crate::figures::{
     Corner, MapFigure, SweepFigure, colour_range, format_at, grid_decimals, log_ticks, nice_ticks,
-    tick_decimals, viridis,
+    series_colour, tick_decimals, viridis,
 };
 
 /// Height of the tallest point of a map surface above its floor, as a fraction of the disc's
@@ -507,9 +507,8 @@ pub fn record_map(rec: &RecordingStream, fig: &MapFigure) -> anyhow::Result<()> 
 
 fn send_map_blueprint(rec: &RecordingStream, modes: usize) -> anyhow::Result<()> {
     use rerun::blueprint::{
-        Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel,
-        Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TimePanel, Vertical,
-        components::PanelState,
+        Blueprint, ContainerLike, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextDocumentView,
+        Vertical,
     };
     let tabs: Vec<ContainerLike> = (1..=modes)
         .map(|j| {
@@ -543,30 +542,8 @@ fn send_map_blueprint(rec: &RecordingStream, modes: usize) -> anyhow::Result<()>
             .into(),
     ])
     .with_row_shares([3.0, 1.3]);
-    Blueprint::new(root)
-        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
-        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
-        .with_time_panel(TimePanel::new().with_state(PanelState::Collapsed))
-        .send(
-            rec,
-            BlueprintActivation {
-                make_active: true,
-                make_default: true,
-            },
-        )?;
-    Ok(())
+    send_static_blueprint(rec, Blueprint::new(root))
 }
-
-/// Okabe-Ito colours, as in `plot`: series k takes colour k.
-const SERIES_COLOURS: [[u8; 3]; 7] = [
-    [0, 114, 178],
-    [213, 94, 0],
-    [0, 158, 115],
-    [204, 121, 167],
-    [230, 159, 0],
-    [86, 180, 233],
-    [0, 0, 0],
-];
 
 /// Width and height of a sweep's plot box in 2D scene units (the viewer keeps the aspect).
 pub const SWEEP_BOX: (f64, f64) = (160.0, 100.0);
@@ -681,7 +658,7 @@ pub fn record_sweep(rec: &RecordingStream, figs: &[SweepFigure]) -> anyhow::Resu
             )?;
         }
         for (s_k, s) in fig.series.iter().enumerate() {
-            let c = SERIES_COLOURS[s_k % SERIES_COLOURS.len()];
+            let c = series_colour(s_k);
             let runs = s.runs();
             let strips: Vec<Vec<[f32; 2]>> = runs
                 .iter()
@@ -729,9 +706,7 @@ pub fn record_sweep(rec: &RecordingStream, figs: &[SweepFigure]) -> anyhow::Resu
                 ]
             }))
             .with_radii([Radius::new_ui_points(1.5)])
-            .with_colors(
-                (0..fig.series.len()).map(|s_k| SERIES_COLOURS[s_k % SERIES_COLOURS.len()]),
-            )
+            .with_colors((0..fig.series.len()).map(series_colour))
             .with_draw_order(12.0),
         )?;
         rec.log_static(
@@ -740,9 +715,7 @@ pub fn record_sweep(rec: &RecordingStream, figs: &[SweepFigure]) -> anyhow::Resu
                 (0..fig.series.len()).map(|s_k| [(lx + 0.075) * w, legend_y(s_k)]),
             )
             .with_radii([Radius::new_ui_points(4.0)])
-            .with_colors(
-                (0..fig.series.len()).map(|s_k| SERIES_COLOURS[s_k % SERIES_COLOURS.len()]),
-            )
+            .with_colors((0..fig.series.len()).map(series_colour))
             .with_labels(fig.series.iter().map(|s| s.name.clone()))
             .with_draw_order(13.0),
         )?;
@@ -778,8 +751,7 @@ pub fn record_sweep(rec: &RecordingStream, figs: &[SweepFigure]) -> anyhow::Resu
 
 fn send_sweep_blueprint(rec: &RecordingStream, figs: &[SweepFigure]) -> anyhow::Result<()> {
     use rerun::blueprint::{
-        Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel,
-        Spatial2DView, Tabs, TextDocumentView, TimePanel, components::PanelState,
+        Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, TextDocumentView,
     };
     let tabs: Vec<ContainerLike> = figs
         .iter()
@@ -799,7 +771,18 @@ fn send_sweep_blueprint(rec: &RecordingStream, figs: &[SweepFigure]) -> anyhow::
             .into()
         })
         .collect();
-    Blueprint::new(Tabs::new(tabs))
+    send_static_blueprint(rec, Blueprint::new(Tabs::new(tabs)))
+}
+
+/// Send a layout for static data: the side and time panels collapsed (nothing plays).
+fn send_static_blueprint(
+    rec: &RecordingStream,
+    blueprint: rerun::blueprint::Blueprint,
+) -> anyhow::Result<()> {
+    use rerun::blueprint::{
+        BlueprintActivation, BlueprintPanel, SelectionPanel, TimePanel, components::PanelState,
+    };
+    blueprint
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
         .with_time_panel(TimePanel::new().with_state(PanelState::Collapsed))
