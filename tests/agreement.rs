@@ -1,22 +1,39 @@
-//! The agreement gate: the FE model and the rapier twin must agree, mode by mode, within the
-//! scenario's tolerances (`[validation]` in scenarios/a3-prototype.toml: |twin eigen - FE| <=
-//! 0.3 %, |twin FFT - twin eigen| <= 0.2 %, MAC >= 0.9 for the lowest 6 modes), and the gate
-//! must fail when one model is made wrong. A fast subset of the suite (the whole suite runs
-//! with `covalid check`): the home pose, a pose no scenario lists, and the free-R-axis variant
-//! on the edge of the work plane.
+//! The agreement gate: the FE model against the independent twin's modes, on every scenario of
+//! the suite at every pose it lists and at a pose no scenario lists, and deliberately wrong FE
+//! models that must be caught. Eigen-only (the twin's linearised modes at N, 2N, 4N segments
+//! extrapolated to convergence, and the shapes paired by MAC), so that it runs in seconds and
+//! mutation testing (`cargo mutants`, `.cargo/mutants.toml`) can run it for every mutant; the
+//! rapier side has its own gate in `time_domain.rs`.
+//!
+//! The tolerances are the scenarios' own (`[validation]`, each with its reason in the file):
+//! |twin extrapolated - FE| <= 0.01 % and a paired MAC of at least 0.999 on the lowest 6 modes.
 
 use covalid::{
-    compare::{Verdict, compare},
-    scenario::{self, PoseSpec},
-    validation::{PoseValidation, validate_pose},
+    compare::{Verdict, compare_with},
+    scenario::{self, PoseSpec, Scenario},
+    validation::{EigenValidation, validate_eigen},
 };
 use covalid_model::{ModalParams, analyze};
 
-fn scenario_file(name: &str) -> scenario::Scenario {
+fn scenario_file(name: &str) -> Scenario {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../scenarios")
         .join(name);
     scenario::load_file(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn suite() -> Vec<Scenario> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+        .iter()
+        .map(|p| scenario::load_file(p).unwrap_or_else(|e| panic!("{e}")))
+        .collect()
 }
 
 fn describe(v: &Verdict) -> String {
@@ -24,13 +41,13 @@ fn describe(v: &Verdict) -> String {
         .iter()
         .map(|m| {
             format!(
-                "mode {}: FE {:.3}, eigen {:.3} ({:+.3} %), FFT {:?} ({:?} %), MAC {:.4}{}",
+                "mode {}: FE {:.4}, twin N {:?}, inf {:?} +/- {:?} ({:?} %), MAC {:.5}{}",
                 m.mode,
                 m.fe_hz,
                 m.twin_eigen_hz,
+                m.twin_extrapolated_hz,
+                m.twin_extrapolation_error_hz,
                 m.eigen_gap_pct,
-                m.twin_fft_hz,
-                m.fft_gap_pct,
                 m.mac,
                 if m.pass {
                     String::new()
@@ -44,21 +61,23 @@ fn describe(v: &Verdict) -> String {
 }
 
 #[track_caller]
-fn assert_agrees(v: &PoseValidation) {
-    assert_eq!(v.verdict.modes.len(), 6);
+fn assert_agrees(s: &Scenario, pose: &PoseSpec, v: &EigenValidation) {
+    assert_eq!(v.verdict.modes.len(), s.tolerances.modes);
     assert!(
         v.verdict.pass,
-        "disagreement at {:?}:\n{}",
-        v.pose,
+        "{} disagrees at {pose:?}:\n{}",
+        s.name,
         describe(&v.verdict)
     );
 }
 
 #[test]
-fn prototype_agrees_at_home() {
-    let s = scenario_file("a3-prototype.toml");
-    let v = validate_pose(&s, &s.home_pose()).unwrap();
-    assert_agrees(&v);
+fn every_scenario_agrees_at_every_pose_it_lists() {
+    for s in suite() {
+        for pose in &s.poses {
+            assert_agrees(&s, pose, &validate_eigen(&s, pose).unwrap());
+        }
+    }
 }
 
 #[test]
@@ -69,44 +88,109 @@ fn prototype_agrees_at_a_pose_no_scenario_lists() {
         theta_deg: 27.0,
         z_mm: 760.0,
     };
-    assert_agrees(&validate_pose(&s, &pose).unwrap());
+    assert_agrees(&s, &pose, &validate_eigen(&s, &pose).unwrap());
 }
 
+/// An error of a few hundredths of a percent in one model is caught: every stiffness of the
+/// FE model (E, hence G, and every joint spring) times 1.001 moves every FE frequency by
+/// +0.05 % exactly (the scaling law), and judged against the correct twin the verdict must fail
+/// on the eigen gap and nothing else.
 #[test]
-fn free_axis_variant_agrees_on_the_edge_of_the_work_plane() {
-    let s = scenario_file("a3-prototype-free-r-axis.toml");
+fn a_five_hundredths_of_a_percent_frequency_error_in_one_model_fails() {
+    let s = scenario_file("a3-prototype.toml");
+    for pose in &s.poses {
+        let v = validate_eigen(&s, pose).unwrap();
+        assert_agrees(&s, pose, &v);
+        let mut wrong = s.params;
+        let a = 1.001;
+        wrong.material.youngs_modulus_pa *= a;
+        for k in [
+            &mut wrong.s_joint.short_axis_n_per_m,
+            &mut wrong.s_joint.long_axis_n_per_m,
+            &mut wrong.s_joint.cross_axis_n_per_m,
+            &mut wrong.r_joint.translational_n_per_m,
+            &mut wrong.r_joint.rotational_nm_per_rad,
+        ] {
+            *k *= a;
+        }
+        let fe = analyze(&wrong, &pose.to_pose(), &ModalParams { modes: 6 }).unwrap();
+        for (f, g) in fe
+            .modes
+            .frequencies_hz
+            .iter()
+            .zip(&v.fe.modes.frequencies_hz)
+        {
+            // The scaling law to rounding: sqrt(1.001) - 1 = 4.9988e-4.
+            assert!((f / g - a.sqrt()).abs() < 1e-10, "{f} {g}");
+        }
+        let verdict = compare_with(&s.params, &fe, &v.twin, &v.convergence, None, &s.tolerances);
+        assert!(
+            !verdict.pass,
+            "a 0.05 % FE error passed at {pose:?}:\n{}",
+            describe(&verdict)
+        );
+        for m in &verdict.modes {
+            assert!(
+                m.failures.iter().all(|f| f.contains("from FE")),
+                "mode {}: {:?}",
+                m.mode,
+                m.failures
+            );
+            assert!(m.mac > 0.999, "mode {}: the shapes did not change", m.mode);
+        }
+    }
+}
+
+/// A wrong shape with the right frequencies is caught: with I_pu0 = I_pv0 the machine is
+/// three-fold symmetric, so the FE model at (psi + 120 deg, theta) has exactly the frequencies
+/// of (psi, theta), but its shapes belong to the machine turned by 120 deg (limb 1's motion is
+/// limb 3's). A comparison of frequencies alone would pass it; the pairing by shape must not.
+#[test]
+fn a_shape_error_with_the_right_frequencies_fails() {
+    let mut s = scenario_file("a3-prototype.toml");
+    s.params.platform.inertia_kg_m2.y = s.params.platform.inertia_kg_m2.x;
     let pose = PoseSpec {
-        psi_deg: 60.0,
-        theta_deg: 40.0,
+        psi_deg: 20.0,
+        theta_deg: 30.0,
         z_mm: 775.0,
     };
-    assert_agrees(&validate_pose(&s, &pose).unwrap());
-}
-
-/// The gate can fail: every R-joint stiffness scaled by 0.98 in the FE model only (a 2 % slip
-/// in one model) moves the FE frequencies by up to about 0.4 %, and the verdict, judged
-/// against the same twin run, must fail on the eigen gap; the correct FE model passes.
-#[test]
-fn the_gate_catches_a_model_change_in_one_model_only() {
-    let s = scenario_file("a3-prototype.toml");
-    let pose = s.home_pose();
-    let v = validate_pose(&s, &pose).unwrap();
-    assert_agrees(&v);
-    let mut wrong = s.params;
-    wrong.r_joint.translational_n_per_m *= 0.98;
-    wrong.r_joint.rotational_nm_per_rad *= 0.98;
-    let fe_wrong = analyze(&wrong, &pose.to_pose(), &ModalParams { modes: 6 }).unwrap();
-    let verdict = compare(&fe_wrong, &v.twin, &s.tolerances);
+    let v = validate_eigen(&s, &pose).unwrap();
+    assert_agrees(&s, &pose, &v);
+    let turned = PoseSpec {
+        psi_deg: pose.psi_deg + 120.0,
+        ..pose
+    };
+    let fe = analyze(&s.params, &turned.to_pose(), &ModalParams { modes: 6 }).unwrap();
+    for (f, g) in fe
+        .modes
+        .frequencies_hz
+        .iter()
+        .zip(&v.fe.modes.frequencies_hz)
+    {
+        // Three-fold symmetry to rounding (1e-9: the eigen-solution's relative accuracy).
+        assert!((f / g - 1.0).abs() < 1e-9, "{f} {g}");
+    }
+    let verdict = compare_with(&s.params, &fe, &v.twin, &v.convergence, None, &s.tolerances);
     assert!(
         !verdict.pass,
-        "a 2 % R-joint change in the FE model passed:\n{}",
+        "shapes turned by 120 deg passed:\n{}",
         describe(&verdict)
     );
+    // A comparison of frequencies alone would pass: the turned model's ascending list matches
+    // the twin's extrapolated list within the tolerance.
+    for (j, f) in fe.modes.frequencies_hz.iter().enumerate() {
+        let twin_hz = v.convergence.tracks[j].unwrap().extrapolated_hz;
+        assert!(
+            (twin_hz / f - 1.0).abs() * 100.0 <= s.tolerances.eigen_vs_fe_pct,
+            "mode {}: {f} vs {twin_hz}",
+            j + 1
+        );
+    }
     assert!(
         verdict
             .modes
             .iter()
-            .any(|m| m.failures.iter().any(|f| f.contains("from FE"))),
+            .any(|m| m.failures.iter().any(|f| f.contains("MAC"))),
         "{}",
         describe(&verdict)
     );

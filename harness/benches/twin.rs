@@ -1,5 +1,6 @@
 //! The rapier twin's speed on the default scenario at home: rapier steps per second (criterion
-//! reports the throughput), and one whole validation (`covalid run`'s work minus printing).
+//! reports the throughput), the linear twin at N, 2N, 4N segments, the eigen-only comparison,
+//! and one whole validation (`covalid run`'s work minus printing).
 //!
 //! `cargo bench -p covalid --bench twin`
 
@@ -7,22 +8,16 @@ use std::hint::black_box;
 
 use covalid::{
     scenario,
-    twin::{
-        lumped,
-        sim::{Impulse, SimParams, impulse_test},
-    },
-    validation::{resolve_config, validate_pose},
+    twin::sim::{Impulse, SimParams, impulse_test},
+    validation::{resolve_config, twin_modes, validate_eigen, validate_pose},
 };
-use covalid_model::{ModalParams, analyze};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
 
 fn twin(c: &mut Criterion) {
     let s = scenario::load("a3-prototype").unwrap();
-    let pose = s.home_pose().to_pose();
-    let fe = analyze(&s.params, &pose, &ModalParams { modes: 6 }).unwrap();
-    let twin = lumped::build(&s.params, &pose, s.twin.segments_per_limb).unwrap();
-    let config = resolve_config(&s, &fe, &twin).unwrap();
+    let (twin, convergence) = twin_modes(&s, &s.home_pose()).unwrap();
+    let config = resolve_config(&s, &convergence.levels[0].frequencies_hz, &twin).unwrap();
     // 0.05 s of simulated time: enough steps to make the world's set-up negligible.
     let steps = 300;
     let sim = SimParams {
@@ -41,6 +36,12 @@ fn twin(c: &mut Criterion) {
         b.iter(|| impulse_test(black_box(&twin), &sim, &impulse))
     });
     group.throughput(Throughput::Elements(1));
+    group.bench_function("twin_modes_n_2n_4n", |b| {
+        b.iter(|| twin_modes(black_box(&s), &s.home_pose()).unwrap())
+    });
+    group.bench_function("validate_eigen_home_pose", |b| {
+        b.iter(|| validate_eigen(black_box(&s), &s.home_pose()).unwrap())
+    });
     group.bench_function("validate_home_pose", |b| {
         b.iter(|| validate_pose(black_box(&s), &s.home_pose()).unwrap())
     });

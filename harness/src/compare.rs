@@ -1,28 +1,39 @@
-//! The verdict: each of the lowest FE modes paired with the twin's own eigenmode (by order) and
-//! with a spectral peak of the impulse test aimed at it (by frequency and by the MAC between
-//! the FE mode's motion and the operating shape at the peak), and judged against the
-//! scenario's tolerances.
+//! The verdict: each of the lowest FE modes paired with one of the twin's eigenmodes by shape,
+//! and judged three ways against the scenario's tolerances.
 //!
-//! The MAC compares the motion of the platform (6 DOFs) and of the three limb tips (the
-//! S-joint nodes A_i, 3 translations each): 15 coordinates, weighted by the platform's 6x6 mass
-//! matrix M_P and the tip bodies' masses, so every coordinate counts by its kinetic energy:
-//! MAC = |phi^T W psi|^2 / ((phi^T W phi)(psi^H W psi)). The tips matter: a limb mode can
-//! carry 0.2 % of its energy in the platform (joints x 0.5 at theta = 40 deg, mode 5), and a
-//! platform-only MAC then measures the leakage of its neighbours (0.69 measured) rather than
-//! the mode. Velocity spectra are i omega times displacement spectra, a scalar the MAC ignores.
+//! 1. **Shapes.** The FE modes and the twin's N-segment eigenmodes are compared on the
+//!    coordinates both models have: the platform's 6 DOFs (the displacement of A and its
+//!    rotation) and the translations of ten points on each limb (A_i, B_i, C_i and seven more
+//!    at equal arc length), weighted by mass (the platform's 6x6 mass matrix; each limb point
+//!    by the beam mass of its tributary length plus the lumped mass at it). The pairing
+//!    maximises the total MAC within a frequency window (Kuhn-Munkres), so modes that swap
+//!    order between the two models' lists still pair correctly. Close or degenerate FE modes
+//!    (neighbours within [`CLUSTER_GAP`]) are judged as a subspace: the paired MAC of each of
+//!    them is the smallest squared cosine of the principal angles between the FE group's span
+//!    and its partners' span.
+//! 2. **Frequencies at convergence.** FE against the twin extrapolated to N -> infinity
+//!    (Richardson from N, 2N, 4N), which removes the twin's own 1/N^2 lumping bias and leaves
+//!    what the two models disagree on.
+//! 3. **The time domain.** The rapier twin's response, separated into its modes by the modal
+//!    filter, gives one frequency per mode from the FFT and one from ESPRIT; both are judged
+//!    against the N-segment twin's own eigenfrequency (what rapier integrates).
 
-use covalid_model::Analysis;
-use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
-use realfft::num_complex::Complex;
+use covalid_model::{A3Params, Analysis, platform::platform_mass};
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::{
+    correlation,
     signal::{
         esprit::esprit,
         peaks::find_peaks,
-        spectrum::{Spectra, Window, spectra},
+        spectrum::{Window, spectra},
     },
-    twin::{TwinResult, platform_mass, sim::PLATFORM_CHANNELS},
+    twin::{
+        TimeDomain, TwinResult,
+        convergence::Convergence,
+        lumped::{LumpedTwin, Point},
+    },
 };
 
 /// The scenario's agreement tolerances (`[validation]`), each with its reason in the file.
@@ -30,24 +41,39 @@ use crate::{
 pub struct Tolerances {
     /// How many of the lowest FE modes are compared.
     pub modes: usize,
-    /// Largest |twin eigen - FE| / FE, percent.
+    /// Largest |twin extrapolated - FE| / FE, percent.
     pub eigen_vs_fe_pct: f64,
-    /// Largest |twin FFT - twin eigen| / twin eigen, percent.
+    /// Largest |twin FFT - twin eigen (N)| / twin eigen, percent.
     pub fft_vs_eigen_pct: f64,
-    /// Smallest MAC between the FE mode (platform and limb tips) and the operating shape at its peak.
+    /// Largest |twin ESPRIT - twin eigen (N)| / twin eigen, percent.
+    pub esprit_vs_eigen_pct: f64,
+    /// Smallest paired MAC (FE mode against its twin partner; close groups as subspaces).
     pub mac_min: f64,
 }
 
-/// Relative half-width of the frequency window in which a peak may pair with an FE mode.
-/// 5 %: far wider than any gap a passing model shows (0.3 %), far narrower than the spacing
-/// of distinct modes the MAC could confuse.
+/// Relative half-width of the frequency window in which a twin mode may pair with an FE mode,
+/// and in which its spectral peak is searched. 5 %: far wider than any gap a passing model
+/// shows (under 0.3 % at N = 10 segments), far narrower than the spacing of the distinct modes
+/// the MAC could confuse.
 pub const PAIRING_WINDOW: f64 = 0.05;
 
+/// FE modes whose neighbours lie within this (relative) are judged as a group. The twin's
+/// lumping error at N = 10 (0.06 to 0.23 %) couples modes closer than a few times that
+/// strongly enough to turn their individual shapes within their plane; 1 % is five times the
+/// largest, and still below the spacing of the prototype's distinct modes.
+pub const CLUSTER_GAP: f64 = 0.01;
+
 /// Smallest peak prominence kept, relative to the highest value of the spectrum inside the
-/// pairing window. 0.05 (-26 dB): above the Hann window's -31 dB sidelobes, so a sidelobe of a
-/// strong mode is not taken for a peak. Relative to the window, not the whole spectrum, so a
-/// limb mode with little platform motion is found beside strong platform modes elsewhere.
+/// pairing window. 0.05 (-26 dB): above the Hann window's -31 dB sidelobes.
 pub const MIN_PROMINENCE: f64 = 0.05;
+
+/// Block rows of ESPRIT's Hankel matrix, and its model order on one modal coordinate: the
+/// mode's complex pair and one more pair to absorb what the filter leaves of its neighbours.
+const ESPRIT_LAGS: usize = 30;
+const ESPRIT_ORDER: usize = 4;
+
+/// Points on each limb the shapes are compared at: arc lengths k L / 8 (k = 0..8) and B_i.
+const LIMB_POINTS: usize = 9;
 
 /// One FE mode against the twin.
 #[derive(Debug, Clone, Serialize)]
@@ -55,138 +81,160 @@ pub struct ModeComparison {
     /// 1-based.
     pub mode: usize,
     pub fe_hz: f64,
-    pub twin_eigen_hz: f64,
-    /// The paired spectral peak (None: no peak in the window).
+    /// The twin mode paired with it (1-based, in the twin's ascending list at N segments).
+    pub twin_mode: Option<usize>,
+    /// The FE modes judged together with this one (1-based, first and last).
+    pub group: [usize; 2],
+    /// The paired twin mode's eigenfrequency at N segments.
+    pub twin_eigen_hz: Option<f64>,
+    /// ... at N, 2N and 4N segments.
+    pub twin_levels_hz: Option<[f64; 3]>,
+    /// Extrapolated to N -> infinity (Richardson), with its error estimate and the observed
+    /// order of convergence.
+    pub twin_extrapolated_hz: Option<f64>,
+    pub twin_extrapolation_error_hz: Option<f64>,
+    pub twin_observed_order: Option<f64>,
+    /// The twin's spectral peak (FFT of its modal coordinate; None: no peak in the window).
     pub twin_fft_hz: Option<f64>,
-    /// The ESPRIT pole nearest the twin eigenfrequency (None: none within the window).
+    /// The ESPRIT pole of its modal coordinate nearest the twin eigenfrequency.
     pub twin_esprit_hz: Option<f64>,
     pub twin_esprit_damping_ratio: Option<f64>,
-    /// (twin eigen - FE) / FE, percent.
-    pub eigen_gap_pct: f64,
+    /// (twin extrapolated - FE) / FE, percent: the verdict's eigen gap.
+    pub eigen_gap_pct: Option<f64>,
+    /// (twin at N - FE) / FE, percent: the lumping bias, for reference.
+    pub discretisation_gap_pct: Option<f64>,
+    /// |extrapolation error estimate| / FE, percent.
+    pub extrapolation_error_pct: Option<f64>,
     /// (twin FFT - twin eigen) / twin eigen, percent.
     pub fft_gap_pct: Option<f64>,
     /// (twin ESPRIT - twin eigen) / twin eigen, percent.
     pub esprit_gap_pct: Option<f64>,
-    /// MAC between the FE mode and the operating shape at the paired peak (platform and tips).
+    /// The paired MAC (smallest squared principal cosine of the group's subspaces).
     pub mac: f64,
-    /// MAC between the FE and twin-eigen modes (platform and tips).
-    pub eigen_mac: f64,
     pub pass: bool,
     /// Why it failed, if it did.
     pub failures: Vec<String>,
+}
+
+/// How the two mode sets relate as a whole.
+#[derive(Debug, Clone, Serialize)]
+pub struct ShapeCorrelation {
+    /// MAC of each compared FE mode (rows) against every twin mode solved (columns).
+    pub mac_matrix: Vec<Vec<f64>>,
+    /// The largest MAC of an FE mode against the partner of another FE mode outside its group.
+    pub largest_off_diagonal_mac: f64,
+    /// The cross-orthogonality of the FE modes against their partners (both at unit
+    /// mass-weighted norm): the smallest |diagonal| of the single modes, and the largest
+    /// |entry| between modes of different groups.
+    pub cross_orthogonality_min_diagonal: f64,
+    pub cross_orthogonality_max_off_diagonal: f64,
 }
 
 /// The whole comparison at one pose.
 #[derive(Debug, Clone, Serialize)]
 pub struct Verdict {
     pub modes: Vec<ModeComparison>,
+    pub shapes: ShapeCorrelation,
     pub pass: bool,
 }
 
-/// Coordinates the MAC compares: platform (6) then the three limb tips (3 each).
-pub const MAC_COORDS: usize = PLATFORM_CHANNELS + 9;
-
-/// The MAC weight: M_P on the platform block, the tip body's mass on each tip block.
-fn mac_weight(m: &Matrix6<f64>, tip_mass_kg: f64) -> DMatrix<f64> {
-    let mut w = DMatrix::zeros(MAC_COORDS, MAC_COORDS);
-    w.view_mut((0, 0), (6, 6)).copy_from(m);
-    for i in PLATFORM_CHANNELS..MAC_COORDS {
-        w[(i, i)] = tip_mass_kg;
-    }
-    w
+/// The coordinates both models have, and their mass weighting.
+#[derive(Debug, Clone)]
+pub struct CommonCoordinates {
+    /// Per limb, the arc lengths of the points compared (from A_i, ascending), m.
+    pub limb_arcs_m: [Vec<f64>; 3],
+    /// The weight: the platform's 6x6 mass matrix, then 3 equal diagonal entries per point.
+    pub weights: DMatrix<f64>,
 }
 
-fn mac(w: &DMatrix<f64>, phi: &DVector<f64>, psi: &[Complex<f64>]) -> f64 {
-    let n = phi.len();
-    let wpsi: Vec<Complex<f64>> = (0..n)
-        .map(|r| (0..n).map(|c| psi[c] * w[(r, c)]).sum())
-        .collect();
-    let cross: Complex<f64> = (0..n).map(|r| wpsi[r] * phi[r]).sum();
-    let phi_w_phi = phi.dot(&(w * phi));
-    let psi_w_psi: f64 = (0..n).map(|r| (psi[r].conj() * wpsi[r]).re).sum();
-    if phi_w_phi <= 0.0 || psi_w_psi <= 0.0 {
-        return 0.0;
-    }
-    cross.norm_sqr() / (phi_w_phi * psi_w_psi)
-}
-
-/// FE mode j over the MAC coordinates: the platform's 6 DOFs, then each limb's node A_i.
-fn fe_mac_shape(fe: &Analysis, j: usize) -> DVector<f64> {
-    let dofs = &fe.assembly.dofs;
-    DVector::from_fn(MAC_COORDS, |r, _| {
-        let dof = if r < 6 {
-            dofs.platform() + r
-        } else {
-            dofs.node((r - 6) / 3, 0) + (r - 6) % 3
-        };
-        fe.modes.shapes[(dof, j)]
-    })
-}
-
-/// Twin eigenmode j over the MAC coordinates: the platform body, then each limb's tip body.
-fn twin_mac_shape(twin: &TwinResult, j: usize) -> DVector<f64> {
-    let t = &twin.twin;
-    DVector::from_fn(MAC_COORDS, |r, _| {
-        let dof = if r < 6 {
-            6 * t.platform + r
-        } else {
-            6 * t.limb_first[(r - 6) / 3] + (r - 6) % 3
-        };
-        twin.eigen.shapes[(dof, j)]
-    })
-}
-
-/// Kinetic-energy-weighted magnitude per bin: the platform channels weighted by the diagonal
-/// of M_P, the limb-tip channels by `tip_mass_kg`.
-fn weighted_magnitude(s: &Spectra, m: &Matrix6<f64>, tip_mass_kg: f64) -> Vec<f64> {
-    (0..s.freqs_hz.len())
-        .map(|k| {
-            s.values
-                .iter()
-                .enumerate()
-                .map(|(c, x)| {
-                    let w = if c < PLATFORM_CHANNELS {
-                        m[(c, c)]
-                    } else {
-                        tip_mass_kg
-                    };
-                    w * x[k].norm_sqr()
-                })
-                .sum::<f64>()
-                .sqrt()
-        })
-        .collect()
-}
-
-/// The FE mode j's platform motion (displacement of A, rotation).
-pub fn fe_platform_shape(fe: &Analysis, j: usize) -> Vector6<f64> {
-    let first = fe.assembly.dofs.platform();
-    Vector6::from_fn(|r, _| fe.modes.shapes[(first + r, j)])
-}
-
-impl ModeComparison {
-    /// No spectrum to pair with (the pairing window lies outside the spectrum).
-    fn missing(j: usize, fe_hz: f64, twin_eigen_hz: f64, eigen_mac: f64, tol: &Tolerances) -> Self {
-        let eigen_gap_pct = pct(twin_eigen_hz, fe_hz);
-        let mut failures = vec!["the pairing window lies outside the sampled band".to_string()];
-        if eigen_gap_pct.abs() > tol.eigen_vs_fe_pct {
-            failures.push(format!("twin eigen {eigen_gap_pct:+.3} % from FE"));
+impl CommonCoordinates {
+    /// The points of the FE model's pose and their tributary masses.
+    pub fn new(params: &A3Params, fe: &Analysis) -> Self {
+        let g = &fe.assembly.geometry;
+        let length = params.geometry.limb_length_m;
+        let rho_a = params.material.density_kg_per_m3
+            * (params.section.w1_m * params.section.h1_m
+                - params.section.w2_m * params.section.h2_m);
+        let limb_arcs_m: [Vec<f64>; 3] = std::array::from_fn(|limb| {
+            let mut arcs: Vec<f64> = (0..LIMB_POINTS)
+                .map(|k| length * k as f64 / (LIMB_POINTS - 1) as f64)
+                .collect();
+            arcs.push(g.limbs[limb].d_m);
+            arcs.sort_by(f64::total_cmp);
+            arcs.dedup();
+            arcs
+        });
+        let size = 6 + 3 * limb_arcs_m.iter().map(Vec::len).sum::<usize>();
+        let mut weights = DMatrix::zeros(size, size);
+        weights
+            .view_mut((0, 0), (6, 6))
+            .copy_from(&platform_mass(&params.platform, &g.rotation));
+        let m = &params.masses;
+        let mut row = 6;
+        for (limb, arcs) in limb_arcs_m.iter().enumerate() {
+            for (k, &s) in arcs.iter().enumerate() {
+                let lo = if k == 0 { s } else { 0.5 * (arcs[k - 1] + s) };
+                let hi = if k + 1 == arcs.len() {
+                    s
+                } else {
+                    0.5 * (s + arcs[k + 1])
+                };
+                let mut mass = rho_a * (hi - lo);
+                if k == 0 {
+                    mass += m.ms_kg;
+                }
+                if k + 1 == arcs.len() {
+                    mass += m.mc_kg;
+                }
+                if s == g.limbs[limb].d_m {
+                    mass += m.mr_kg;
+                }
+                for a in 0..3 {
+                    weights[(row + a, row + a)] = mass;
+                }
+                row += 3;
+            }
         }
         Self {
-            mode: j + 1,
-            fe_hz,
-            twin_eigen_hz,
-            twin_fft_hz: None,
-            twin_esprit_hz: None,
-            twin_esprit_damping_ratio: None,
-            eigen_gap_pct,
-            fft_gap_pct: None,
-            esprit_gap_pct: None,
-            mac: 0.0,
-            eigen_mac,
-            pass: false,
-            failures,
+            limb_arcs_m,
+            weights,
         }
+    }
+
+    /// The FE modes `0..count` on these coordinates, (size, count).
+    pub fn fe_shapes(&self, fe: &Analysis, count: usize) -> DMatrix<f64> {
+        let p = fe.assembly.dofs.platform();
+        let mut out = DMatrix::zeros(self.weights.nrows(), count);
+        for j in 0..count {
+            let phi = fe.modes.shapes.column(j);
+            for r in 0..6 {
+                out[(r, j)] = phi[p + r];
+            }
+            let mut row = 6;
+            for (limb, arcs) in self.limb_arcs_m.iter().enumerate() {
+                for &s in arcs {
+                    let u = fe.assembly.limb_point_translation(&phi, limb, s);
+                    out.fixed_view_mut::<3, 1>(row, j).copy_from(&u);
+                    row += 3;
+                }
+            }
+        }
+        out
+    }
+
+    /// The twin's modes (columns of `shapes`, its body DOFs) on these coordinates.
+    pub fn twin_shapes(&self, t: &LumpedTwin, shapes: &DMatrix<f64>) -> DMatrix<f64> {
+        let points: Vec<Point> = self
+            .limb_arcs_m
+            .iter()
+            .enumerate()
+            .flat_map(|(limb, arcs)| arcs.iter().map(move |&s| Point::Limb(limb, s)))
+            .collect();
+        let mut out = DMatrix::zeros(self.weights.nrows(), shapes.ncols());
+        out.rows_mut(0, 6).copy_from(&t.platform_motion(shapes));
+        out.rows_mut(6, 3 * points.len())
+            .copy_from(&t.translations_at(shapes, &points));
+        out
     }
 }
 
@@ -194,101 +242,220 @@ fn pct(a: f64, b: f64) -> f64 {
     100.0 * (a - b) / b
 }
 
-/// Pair and judge.
-pub fn compare(fe: &Analysis, twin: &TwinResult, tol: &Tolerances) -> Verdict {
-    let m = platform_mass(&twin.twin);
-    let tip_mass = twin.twin.bodies[twin.twin.limb_first[0]].mass_kg;
-    let w = mac_weight(&m, tip_mass);
-    let modes: Vec<ModeComparison> = (0..tol.modes.min(fe.modes.len()))
-        .map(|j| {
-            let fe_hz = fe.modes.frequencies_hz[j];
-            let phi = fe_mac_shape(fe, j);
-            let twin_eigen_hz = twin.eigen.frequencies_hz[j];
-            let twin_phi: Vec<Complex<f64>> = twin_mac_shape(twin, j)
-                .iter()
-                .map(|&x| Complex::new(x, 0.0))
-                .collect();
-            let eigen_mac = mac(&w, &phi, &twin_phi);
+/// The time-domain estimates of twin mode `m`: (FFT peak, ESPRIT pole), from its modal
+/// coordinate.
+fn time_domain(time: &TimeDomain, f0: f64, m: usize) -> (Option<f64>, Option<(f64, f64)>) {
+    let q: Vec<f64> = time.modal.coordinates.row(m).iter().copied().collect();
+    let fs = time.response.sample_rate_hz;
+    let s = spectra(std::slice::from_ref(&q), fs, Window::Hann, 4);
+    let mag: Vec<f64> = s.values[0].iter().map(|c| c.norm()).collect();
+    let (lo, hi) = (f0 * (1.0 - PAIRING_WINDOW), f0 * (1.0 + PAIRING_WINDOW));
+    let in_window: Vec<usize> = (0..s.freqs_hz.len())
+        .filter(|&k| s.freqs_hz[k] >= lo && s.freqs_hz[k] <= hi)
+        .collect();
+    let fft = match (in_window.first(), in_window.last()) {
+        (Some(&k0), Some(&k1)) => find_peaks(&s.freqs_hz[k0..=k1], &mag[k0..=k1], MIN_PROMINENCE)
+            .into_iter()
+            .max_by(|a, b| a.height.total_cmp(&b.height))
+            .map(|p| p.freq_hz),
+        _ => None,
+    };
+    let pole = esprit(&[q], fs, ESPRIT_LAGS, ESPRIT_ORDER)
+        .into_iter()
+        .filter(|p| (p.freq_hz / f0 - 1.0).abs() <= PAIRING_WINDOW)
+        .min_by(|a, b| (a.freq_hz - f0).abs().total_cmp(&(b.freq_hz - f0).abs()))
+        .map(|p| (p.freq_hz, p.damping_ratio));
+    (fft, pole)
+}
 
-            let run = twin.runs.iter().find(|r| r.target_mode == j);
-            let (mut twin_fft_hz, mut best_mac, mut esprit_pole) = (None, 0.0, None);
-            if let Some(run) = run {
-                let resp = &run.response;
-                let s = spectra(&resp.data, resp.sample_rate_hz, Window::Hann, 4);
-                let mag = weighted_magnitude(&s, &m, tip_mass);
-                let (lo, hi) = (
-                    twin_eigen_hz * (1.0 - PAIRING_WINDOW),
-                    twin_eigen_hz * (1.0 + PAIRING_WINDOW),
-                );
-                let in_window: Vec<usize> = (0..s.freqs_hz.len())
-                    .filter(|&k| s.freqs_hz[k] >= lo && s.freqs_hz[k] <= hi)
-                    .collect();
-                let (Some(&k0), Some(&k1)) = (in_window.first(), in_window.last()) else {
-                    return ModeComparison::missing(j, fe_hz, twin_eigen_hz, eigen_mac, tol);
-                };
-                for mut peak in find_peaks(&s.freqs_hz[k0..=k1], &mag[k0..=k1], MIN_PROMINENCE) {
-                    peak.bin += k0;
-                    let psi: Vec<Complex<f64>> =
-                        (0..MAC_COORDS).map(|c| s.values[c][peak.bin]).collect();
-                    let value = mac(&w, &phi, &psi);
-                    let nearer = twin_fft_hz.is_none_or(|f: f64| {
-                        (peak.freq_hz - twin_eigen_hz).abs() < (f - twin_eigen_hz).abs()
-                    });
-                    if value > best_mac + 1e-3 || ((value - best_mac).abs() <= 1e-3 && nearer) {
-                        best_mac = value;
-                        twin_fft_hz = Some(peak.freq_hz);
-                    }
-                }
-                // ESPRIT on every channel; model order 2 per expected mode and a margin.
-                let order = 2 * (tol.modes + 6);
-                esprit_pole = esprit(&resp.data, resp.sample_rate_hz, 30, order)
-                    .into_iter()
-                    .filter(|p| (p.freq_hz / twin_eigen_hz - 1.0).abs() <= PAIRING_WINDOW)
-                    .min_by(|a, b| {
-                        (a.freq_hz - twin_eigen_hz)
-                            .abs()
-                            .total_cmp(&(b.freq_hz - twin_eigen_hz).abs())
-                    });
-            }
-            let eigen_gap_pct = pct(twin_eigen_hz, fe_hz);
-            let fft_gap_pct = twin_fft_hz.map(|f| pct(f, twin_eigen_hz));
+/// Pair and judge the FE model against the whole twin (its modes and its impulse test).
+pub fn compare(params: &A3Params, fe: &Analysis, twin: &TwinResult, tol: &Tolerances) -> Verdict {
+    compare_with(
+        params,
+        fe,
+        &twin.twin,
+        &twin.convergence,
+        Some(&twin.time),
+        tol,
+    )
+}
+
+/// Pair and judge: the shapes and the extrapolated frequencies always, the time domain when an
+/// impulse test is given (without one, the FFT and ESPRIT columns stay empty and are not
+/// judged: the eigen-only gate).
+pub fn compare_with(
+    params: &A3Params,
+    fe: &Analysis,
+    lumped: &LumpedTwin,
+    convergence: &Convergence,
+    time: Option<&TimeDomain>,
+    tol: &Tolerances,
+) -> Verdict {
+    let count = tol.modes.min(fe.modes.len());
+    let coords = CommonCoordinates::new(params, fe);
+    let w = &coords.weights;
+    let phi = coords.fe_shapes(fe, count);
+    let eigen = &convergence.levels[0];
+    let psi = coords.twin_shapes(lumped, &eigen.shapes);
+    let mac = correlation::mac_matrix(Some(w), &phi, &psi);
+    let fe_hz = &fe.modes.frequencies_hz[..count];
+    let pairing = correlation::pair(
+        &mac,
+        fe_hz,
+        &eigen.frequencies_hz,
+        PAIRING_WINDOW,
+        CLUSTER_GAP,
+    );
+    // The paired MAC of each group: its subspace against its partners'.
+    let mut paired_mac = vec![0.0; count];
+    let mut group_of = vec![[0, 0]; count];
+    for g in &pairing.clusters {
+        let partners: Vec<usize> = g.clone().filter_map(|i| pairing.partner[i]).collect();
+        let a: Vec<DVector<f64>> = g.clone().map(|i| phi.column(i).into_owned()).collect();
+        let b: Vec<DVector<f64>> = partners
+            .iter()
+            .map(|&j| psi.column(j).into_owned())
+            .collect();
+        let value = if partners.len() == g.len() {
+            correlation::principal_cosines(Some(w), &a, &b)
+                .last()
+                .map_or(0.0, |c| c * c)
+        } else {
+            0.0
+        };
+        for i in g.clone() {
+            paired_mac[i] = value;
+            group_of[i] = [g.start + 1, g.end];
+        }
+    }
+    let modes: Vec<ModeComparison> = (0..count)
+        .map(|i| {
+            let f = fe_hz[i];
+            let partner = pairing.partner[i];
+            let track = partner.and_then(|m| convergence.tracks.get(m).copied().flatten());
+            let twin_eigen_hz = partner.map(|m| eigen.frequencies_hz[m]);
+            let (fft, pole) = match (partner, time) {
+                (Some(m), Some(t)) => time_domain(t, eigen.frequencies_hz[m], m),
+                _ => (None, None),
+            };
+            let eigen_gap_pct = track.map(|t| pct(t.extrapolated_hz, f));
+            let extrapolation_error_pct = track.map(|t| 100.0 * t.error_estimate_hz / f);
+            let fft_gap_pct = fft.zip(twin_eigen_hz).map(|(a, b)| pct(a, b));
+            let esprit_gap_pct = pole.zip(twin_eigen_hz).map(|((a, _), b)| pct(a, b));
             let mut failures = Vec::new();
-            if eigen_gap_pct.abs() > tol.eigen_vs_fe_pct {
+            if partner.is_none() {
                 failures.push(format!(
-                    "twin eigen {eigen_gap_pct:+.3} % from FE (tolerance {} %)",
+                    "no twin mode within {} % pairs with it",
+                    100.0 * PAIRING_WINDOW
+                ));
+            } else if track.is_none() {
+                failures.push("the twin mode could not be followed to 4N segments".into());
+            }
+            if let Some(g) = eigen_gap_pct.filter(|g| g.abs() > tol.eigen_vs_fe_pct) {
+                failures.push(format!(
+                    "twin extrapolated {g:+.4} % from FE (tolerance {} %)",
                     tol.eigen_vs_fe_pct
                 ));
             }
-            match fft_gap_pct {
-                None => {
-                    failures.push("no spectral peak within 5 % of the twin eigenfrequency".into())
-                }
-                Some(g) if g.abs() > tol.fft_vs_eigen_pct => failures.push(format!(
-                    "twin FFT {g:+.3} % from twin eigen (tolerance {} %)",
-                    tol.fft_vs_eigen_pct
-                )),
-                Some(_) => {}
+            if let Some(e) = extrapolation_error_pct.filter(|e| *e > 0.5 * tol.eigen_vs_fe_pct) {
+                failures.push(format!(
+                    "the twin's extrapolation error estimate {e:.4} % exceeds half the eigen \
+                     tolerance"
+                ));
             }
-            if best_mac < tol.mac_min {
-                failures.push(format!("MAC {best_mac:.3} below {}", tol.mac_min));
+            if partner.is_some() && time.is_some() {
+                match fft_gap_pct {
+                    None => failures.push(format!(
+                        "no spectral peak within {} % of the twin eigenfrequency",
+                        100.0 * PAIRING_WINDOW
+                    )),
+                    Some(g) if g.abs() > tol.fft_vs_eigen_pct => failures.push(format!(
+                        "twin FFT {g:+.4} % from twin eigen (tolerance {} %)",
+                        tol.fft_vs_eigen_pct
+                    )),
+                    Some(_) => {}
+                }
+                match esprit_gap_pct {
+                    None => failures.push(format!(
+                        "no ESPRIT pole within {} % of the twin eigenfrequency",
+                        100.0 * PAIRING_WINDOW
+                    )),
+                    Some(g) if g.abs() > tol.esprit_vs_eigen_pct => failures.push(format!(
+                        "twin ESPRIT {g:+.4} % from twin eigen (tolerance {} %)",
+                        tol.esprit_vs_eigen_pct
+                    )),
+                    Some(_) => {}
+                }
+            }
+            if paired_mac[i] < tol.mac_min {
+                failures.push(format!(
+                    "paired MAC {:.4} below {}",
+                    paired_mac[i], tol.mac_min
+                ));
             }
             ModeComparison {
-                mode: j + 1,
-                fe_hz,
+                mode: i + 1,
+                fe_hz: f,
+                twin_mode: partner.map(|m| m + 1),
+                group: group_of[i],
                 twin_eigen_hz,
-                twin_fft_hz,
-                twin_esprit_hz: esprit_pole.map(|p| p.freq_hz),
-                twin_esprit_damping_ratio: esprit_pole.map(|p| p.damping_ratio),
+                twin_levels_hz: track.map(|t| t.level_hz),
+                twin_extrapolated_hz: track.map(|t| t.extrapolated_hz),
+                twin_extrapolation_error_hz: track.map(|t| t.error_estimate_hz),
+                twin_observed_order: track.and_then(|t| t.observed_order),
+                twin_fft_hz: fft,
+                twin_esprit_hz: pole.map(|p| p.0),
+                twin_esprit_damping_ratio: pole.map(|p| p.1),
                 eigen_gap_pct,
+                discretisation_gap_pct: twin_eigen_hz.map(|t| pct(t, f)),
+                extrapolation_error_pct,
                 fft_gap_pct,
-                esprit_gap_pct: esprit_pole.map(|p| pct(p.freq_hz, twin_eigen_hz)),
-                mac: best_mac,
-                eigen_mac,
+                esprit_gap_pct,
+                mac: paired_mac[i],
                 pass: failures.is_empty(),
                 failures,
             }
         })
         .collect();
+    let shapes = shape_correlation(w, &phi, &psi, &mac, &pairing, &group_of);
     let pass = modes.iter().all(|m| m.pass);
-    Verdict { modes, pass }
+    Verdict {
+        modes,
+        shapes,
+        pass,
+    }
+}
+
+fn shape_correlation(
+    w: &DMatrix<f64>,
+    phi: &DMatrix<f64>,
+    psi: &DMatrix<f64>,
+    mac: &DMatrix<f64>,
+    pairing: &correlation::Pairing,
+    group_of: &[[usize; 2]],
+) -> ShapeCorrelation {
+    let co = correlation::cross_orthogonality(Some(w), phi, psi);
+    let (mut off_mac, mut off_co, mut min_diag) = (0.0f64, 0.0f64, 1.0f64);
+    for i in 0..phi.ncols() {
+        for (j, partner) in pairing.partner.iter().enumerate() {
+            let Some(p) = *partner else { continue };
+            if group_of[i] == group_of[j] {
+                if i == j && group_of[i][0] == group_of[i][1] {
+                    min_diag = min_diag.min(co[(i, p)].abs());
+                }
+                continue;
+            }
+            off_mac = off_mac.max(mac[(i, p)]);
+            off_co = off_co.max(co[(i, p)].abs());
+        }
+    }
+    ShapeCorrelation {
+        mac_matrix: mac
+            .row_iter()
+            .map(|r| r.iter().copied().collect())
+            .collect(),
+        largest_off_diagonal_mac: off_mac,
+        cross_orthogonality_min_diagonal: min_diag,
+        cross_orthogonality_max_off_diagonal: off_co,
+    }
 }

@@ -5,6 +5,7 @@
 
 pub mod cli;
 pub mod compare;
+pub mod correlation;
 pub mod export;
 pub mod figures;
 pub mod plot;

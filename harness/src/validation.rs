@@ -1,20 +1,26 @@
 //! One validation: the FE model and the twin at one pose of a scenario, and the verdict.
-//! Twin settings the scenario leaves open are derived from the model here.
+//! Twin settings the scenario leaves open are derived from the twin's own modes here.
 
 use covalid_model::{Analysis, ModalParams, ModelError, analyze};
 
 use crate::{
     compare::{self, Verdict},
     scenario::{PoseSpec, Scenario},
-    twin::{self, StepTooLarge, TwinConfig, TwinResult, lumped, sim::SimParams},
+    twin::{
+        self, StepTooLarge, TwinConfig, TwinError, TwinResult, convergence::Convergence,
+        geometry::TwinPose, lumped, sim::SimParams,
+    },
 };
 
 /// Why a validation could not run.
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum ValidationError {
-    /// The model refused (unreachable pose, not positive definite, ...).
+    /// The FE model refused (unreachable pose, not positive definite, ...).
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The twin refused.
+    #[error("the twin: {0}")]
+    Twin(#[from] TwinError),
     /// The scenario's time step is too large for its stiffest spring.
     #[error(
         "twin.dt_s is too large for the twin's stiffest spring, {}: its local frequency \
@@ -44,17 +50,17 @@ pub struct PoseValidation {
 /// samples a period keeps the spectrum's band of interest far below Nyquist.
 const SAMPLES_PER_PERIOD: f64 = 10.0;
 
-/// Resolve the twin's settings: the scenario's where given, else derived from the model.
+/// Resolve the twin's settings: the scenario's where given, else derived from the twin.
 ///
 /// - dt: 90 % of the largest step the stiffest spring allows ([`twin::MAX_OMEGA_H`]).
-/// - sample rate: at least [`SAMPLES_PER_PERIOD`] samples per period of the highest FE mode
+/// - sample rate: at least [`SAMPLES_PER_PERIOD`] samples per period of the highest twin mode
 ///   compared, as a whole number of steps per sample.
-/// - duration: 20 periods of the first FE mode, within 0.25 to 2 s, so that the FFT's
+/// - duration: 20 periods of the twin's first mode, within 0.25 to 2 s, so that the FFT's
 ///   resolution 1 / T is a small fraction of the first frequency.
-/// - damping: stiffness-proportional, beta = 2 zeta / omega_1 (zeta at the first FE mode).
+/// - damping: stiffness-proportional, beta = 2 zeta / omega_1 (zeta at the first mode).
 pub fn resolve_config(
     scenario: &Scenario,
-    fe: &Analysis,
+    twin_hz: &[f64],
     twin: &lumped::LumpedTwin,
 ) -> Result<TwinConfig, ValidationError> {
     let spec = &scenario.twin;
@@ -64,14 +70,16 @@ pub fn resolve_config(
     let dt_s = spec
         .dt_s
         .unwrap_or(0.9 * twin::MAX_OMEGA_H / omega * substeps as f64);
-    let f = &fe.modes.frequencies_hz;
-    let f_top = f[f.len() - 1];
+    let compared = scenario.tolerances.modes.min(twin_hz.len()).max(1);
+    let f_top = twin_hz[compared - 1];
     let sample_every = match spec.sample_rate_hz {
         Some(fs) => ((1.0 / (fs * dt_s)).round() as usize).max(1),
         None => ((1.0 / (SAMPLES_PER_PERIOD * f_top * dt_s)).floor() as usize).max(1),
     };
-    let duration_s = spec.duration_s.unwrap_or((20.0 / f[0]).clamp(0.25, 2.0));
-    let omega_1 = 2.0 * std::f64::consts::PI * f[0];
+    let duration_s = spec
+        .duration_s
+        .unwrap_or((20.0 / twin_hz[0]).clamp(0.25, 2.0));
+    let omega_1 = 2.0 * std::f64::consts::PI * twin_hz[0];
     let sim = SimParams {
         dt_s,
         substeps,
@@ -89,27 +97,89 @@ pub fn resolve_config(
     })
 }
 
+/// The twin's pose input from the scenario's.
+pub fn twin_pose(pose: &PoseSpec) -> TwinPose {
+    TwinPose::from_deg_mm(pose.psi_deg, pose.theta_deg, pose.z_mm)
+}
+
+/// The twin's lumped model (N segments) and its modes at N, 2N, 4N at `pose`, solving the
+/// compared modes and a margin.
+pub fn twin_modes(
+    scenario: &Scenario,
+    pose: &PoseSpec,
+) -> Result<(lumped::LumpedTwin, Convergence), ValidationError> {
+    let params = &scenario.params;
+    let geometry = twin::geometry::solve(&params.geometry, &twin_pose(pose))?;
+    let n = scenario.twin.segments_per_limb;
+    let convergence = Convergence::solve(
+        params,
+        &geometry,
+        n,
+        twin::modes_to_solve(scenario.tolerances.modes),
+    )?;
+    Ok((lumped::build(params, &geometry, n, 1), convergence))
+}
+
+/// The FE model against the twin's modes alone (no impulse test): shapes and extrapolated
+/// frequencies. A fraction of a second a pose; what the agreement gate and the mutation runs
+/// use to judge the FE model.
+#[derive(Debug, Clone)]
+pub struct EigenValidation {
+    /// The FE model's solution.
+    pub fe: Analysis,
+    /// The twin at N segments.
+    pub twin: lumped::LumpedTwin,
+    /// Its modes at N, 2N, 4N.
+    pub convergence: Convergence,
+    /// The comparison (FFT and ESPRIT columns empty).
+    pub verdict: Verdict,
+}
+
+/// The FE model's modes at `pose` (the compared ones).
+pub fn fe_modes(scenario: &Scenario, pose: &PoseSpec) -> Result<Analysis, ValidationError> {
+    Ok(analyze(
+        &scenario.params,
+        &pose.to_pose(),
+        &ModalParams {
+            modes: scenario.tolerances.modes,
+        },
+    )?)
+}
+
+/// Compare the FE model with the twin's modes at `pose`, without the impulse test.
+pub fn validate_eigen(
+    scenario: &Scenario,
+    pose: &PoseSpec,
+) -> Result<EigenValidation, ValidationError> {
+    let fe = fe_modes(scenario, pose)?;
+    let (twin, convergence) = twin_modes(scenario, pose)?;
+    let verdict = compare::compare_with(
+        &scenario.params,
+        &fe,
+        &twin,
+        &convergence,
+        None,
+        &scenario.tolerances,
+    );
+    Ok(EigenValidation {
+        fe,
+        twin,
+        convergence,
+        verdict,
+    })
+}
+
 /// Run the FE model and the twin at `pose` and compare them.
 pub fn validate_pose(
     scenario: &Scenario,
     pose: &PoseSpec,
 ) -> Result<PoseValidation, ValidationError> {
     let params = &scenario.params;
-    let model_pose = pose.to_pose();
-    let fe = analyze(
-        params,
-        &model_pose,
-        &ModalParams {
-            modes: scenario.tolerances.modes,
-        },
-    )?;
-    let lumped = lumped::build(params, &model_pose, scenario.twin.segments_per_limb)?;
-    let config = resolve_config(scenario, &fe, &lumped)?;
-    let shapes: Vec<_> = (0..fe.modes.len())
-        .map(|j| compare::fe_platform_shape(&fe, j))
-        .collect();
-    let twin = twin::run(lumped, &config, &shapes, params.geometry.rp_m)?;
-    let verdict = compare::compare(&fe, &twin, &scenario.tolerances);
+    let fe = fe_modes(scenario, pose)?;
+    let (lumped, convergence) = twin_modes(scenario, pose)?;
+    let config = resolve_config(scenario, &convergence.levels[0].frequencies_hz, &lumped)?;
+    let twin = twin::run(lumped, convergence, &config, params.geometry.rp_m);
+    let verdict = compare::compare(params, &fe, &twin, &scenario.tolerances);
     Ok(PoseValidation {
         pose: *pose,
         fe,

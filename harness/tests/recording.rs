@@ -28,7 +28,7 @@ fn rows_per_entity(path: &Path) -> BTreeMap<String, usize> {
 #[test]
 fn run_records_both_models_and_the_verdict() {
     let dir = tempfile::tempdir().unwrap();
-    // Two modes keep the test quick (two impulse tests instead of six).
+    // Two modes keep the recording small.
     let text = std::fs::read_to_string(root().join("scenarios/a3-prototype.toml"))
         .unwrap()
         .replace("modes = 6", "modes = 2");
@@ -59,10 +59,11 @@ fn run_records_both_models_and_the_verdict() {
         "/mechanism/platform",
         "/fe/modes/mode1/info",
         "/fe/modes/mode2/platform",
-        "/twin/run1/info",
-        "/twin/run2/spectrum",
-        "/twin/run1/spectrum/fe_modes",
-        "/twin/run1/spectrum/picked_peaks",
+        "/twin/info",
+        "/twin/spectrum/mode2",
+        "/twin/spectrum/mode1/fe_mode",
+        "/twin/spectrum/mode1/picked_peak",
+        "/twin/modal/mode1",
         "/verdict",
         "/metadata/scenario",
         "/metadata/version",
@@ -76,16 +77,20 @@ fn run_records_both_models_and_the_verdict() {
     // The mode animation: one row per phase step.
     assert_eq!(rows["/fe/modes/mode1/limbs"], covalid::record::MODE_PHASES);
     // Every sampled channel: one row per sample, duration x sample rate (1 of rounding).
-    let samples = rows["/twin/run1/channels/platform/vx"];
+    let samples = rows["/twin/channels/platform/vx"];
     assert!(
         samples.abs_diff(expected_samples) <= 1,
         "{samples} samples, expected {expected_samples}"
     );
-    for c in ["platform/wz", "limb3/tip/vz"] {
-        assert_eq!(rows[&format!("/twin/run2/channels/{c}")], samples);
+    for c in [
+        "channels/platform/wz",
+        "channels/limb3/tip/vz",
+        "modal/mode2",
+    ] {
+        assert_eq!(rows[&format!("/twin/{c}")], samples);
     }
     // The twin's motion, decimated to about TWIN_FRAMES frames.
-    let frames = rows["/twin/run1/bodies"];
+    let frames = rows["/twin/bodies"];
     assert!(
         (covalid::record::TWIN_FRAMES / 2..=2 * covalid::record::TWIN_FRAMES).contains(&frames),
         "{frames}"

@@ -133,6 +133,44 @@ pub struct Assembly {
     pub contributions: Vec<Contribution>,
 }
 
+impl Assembly {
+    /// The translation (base frame) of the limb point at arc length `arc_m` from A_i under the
+    /// global DOF vector `phi`, interpolated within its element by the element's own shape
+    /// functions ([`beam::interpolate_translation`]). Arcs outside [0, L] take the nearer end.
+    pub fn limb_point_translation(
+        &self,
+        phi: &nalgebra::DVectorView<'_, f64>,
+        limb: usize,
+        arc_m: f64,
+    ) -> Vector3<f64> {
+        let arcs = &self.meshes[limb].node_arc_m;
+        let n = arcs.len() - 1;
+        let e = (0..n).find(|&e| arc_m <= arcs[e + 1]).unwrap_or(n - 1);
+        let l = arcs[e + 1] - arcs[e];
+        let xi = ((arc_m - arcs[e]) / l).clamp(0.0, 1.0);
+        let lp = &self.geometry.limbs[limb];
+        let (e1, e2) = (-lp.s(), lp.x_axis());
+        let lambda =
+            Matrix3::from_rows(&[e1.transpose(), e2.transpose(), e1.cross(&e2).transpose()]);
+        let mut local = [0.0; 12];
+        for node in 0..2 {
+            let first = self.dofs.node(limb, e + node);
+            for (block, offset) in [(0, 0), (1, 3)] {
+                let g = Vector3::new(
+                    phi[first + offset],
+                    phi[first + offset + 1],
+                    phi[first + offset + 2],
+                );
+                let v = lambda * g;
+                for c in 0..3 {
+                    local[6 * node + 3 * block + c] = v[c];
+                }
+            }
+        }
+        lambda.transpose() * beam::interpolate_translation(&local, l, xi)
+    }
+}
+
 /// The element section of the limb body in the element frame (e1 along the limb from A_i
 /// towards C_i, e2 = x_i, e3 = e1 x e2 = -y_i).
 pub(crate) fn limb_beam_section(params: &A3Params) -> BeamSection {

@@ -169,6 +169,23 @@ pub fn to_global(local: &Matrix12, lambda: &Matrix3<f64>) -> Matrix12 {
     out
 }
 
+/// The translation, in the element frame, of the point at fraction `xi` (0 at node 1, 1 at
+/// node 2) of an element of length `l`, from its 12 local nodal DOFs: linear along e1, cubic
+/// Hermite across (v with slope theta3, w with slope -theta2), the Euler-Bernoulli element's
+/// own shape functions.
+pub fn interpolate_translation(local: &[f64; 12], l: f64, xi: f64) -> nalgebra::Vector3<f64> {
+    let (x2, x3) = (xi * xi, xi * xi * xi);
+    let n1 = 1.0 - 3.0 * x2 + 2.0 * x3;
+    let n2 = (xi - 2.0 * x2 + x3) * l;
+    let n3 = 3.0 * x2 - 2.0 * x3;
+    let n4 = (x3 - x2) * l;
+    nalgebra::Vector3::new(
+        (1.0 - xi) * local[0] + xi * local[6],
+        n1 * local[1] + n2 * local[5] + n3 * local[7] + n4 * local[11],
+        n1 * local[2] - n2 * local[4] + n3 * local[8] - n4 * local[10],
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

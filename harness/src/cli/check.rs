@@ -54,10 +54,11 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
                         v.verdict.modes.iter().map(f).fold(0.0, f64::max)
                     };
                     out!(
-                        "{:<12} {label}: max |eigen-FE| {:.3} %, max |FFT-eigen| {:.3} %, min MAC {:.3}",
+                        "{:<12} {label}: max |inf-FE| {:.4} %, max |FFT-N| {:.4} %, max |ESPRIT-N| {:.4} %, min MAC {:.4}",
                         if v.verdict.pass { "agree" } else { "DISAGREE" },
-                        worst(|m| m.eigen_gap_pct.abs()),
+                        worst(|m| m.eigen_gap_pct.map_or(f64::INFINITY, f64::abs)),
                         worst(|m| m.fft_gap_pct.map_or(f64::INFINITY, f64::abs)),
+                        worst(|m| m.esprit_gap_pct.map_or(f64::INFINITY, f64::abs)),
                         v.verdict.modes.iter().map(|m| m.mac).fold(1.0, f64::min),
                     );
                     if v.verdict.pass {

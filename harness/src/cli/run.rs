@@ -14,6 +14,7 @@ use super::{
 use crate::{
     compare::ModeComparison,
     scenario::{self, PoseSpec, Scenario},
+    twin::TwinError,
     validation::{PoseValidation, ValidationError, validate_pose},
 };
 
@@ -48,9 +49,8 @@ impl Default for RunArgs {
 pub fn failure(e: ValidationError) -> Failure {
     match e {
         ValidationError::Step(_)
-        | ValidationError::Model(covalid_model::ModelError::Unreachable { .. }) => {
-            Failure::input(e)
-        }
+        | ValidationError::Model(covalid_model::ModelError::Unreachable { .. })
+        | ValidationError::Twin(TwinError::Unreachable { .. }) => Failure::input(e),
         other => Failure::internal(other),
     }
 }
@@ -63,20 +63,29 @@ pub struct RunReport<'a> {
     pub twin: TwinReport,
     pub tolerances: TolerancesReport,
     pub modes: &'a [ModeComparison],
+    pub shapes: &'a crate::compare::ShapeCorrelation,
     pub pass: bool,
 }
 
 #[derive(Debug, Serialize)]
 pub struct TwinReport {
     pub segments_per_limb: usize,
+    /// Segments per limb of the linear twin's three refinements (N, 2N, 4N).
+    pub refinements: [usize; 3],
     pub dt_s: f64,
     pub substeps: usize,
     pub solver_sweeps: usize,
     pub sample_rate_hz: f64,
     pub duration_s: f64,
     pub impulse_tests: usize,
+    pub impulse_linear_n_s: [f64; 3],
+    pub impulse_angular_n_m_s: [f64; 3],
     pub stiffest_spring: String,
     pub stiffest_omega_h: f64,
+    /// The twin's inverse position: twist about the platform normal (rad) and the largest
+    /// R-plane residual (m) at its solution.
+    pub twist_rad: f64,
+    pub kinematic_residual_m: f64,
 }
 
 #[derive(Debug, Serialize)]
@@ -84,34 +93,48 @@ pub struct TolerancesReport {
     pub modes: usize,
     pub eigen_vs_fe_pct: f64,
     pub fft_vs_eigen_pct: f64,
+    pub esprit_vs_eigen_pct: f64,
     pub mac_min: f64,
+    pub pairing_window: f64,
+    pub cluster_gap: f64,
 }
 
 impl<'a> RunReport<'a> {
     pub fn new(scenario: &'a Scenario, v: &'a PoseValidation) -> Self {
         let sim = &v.config.sim;
         let t = &scenario.tolerances;
+        let g = &v.twin.twin.geometry;
+        let imp = &v.twin.time.impulse;
         Self {
             scenario: &scenario.name,
             pose: v.pose,
             twin: TwinReport {
                 segments_per_limb: v.config.segments_per_limb,
+                refinements: v.twin.convergence.segments,
                 dt_s: sim.dt_s,
                 substeps: sim.substeps,
                 solver_sweeps: sim.solver_sweeps,
                 sample_rate_hz: sim.sample_rate_hz(),
                 duration_s: sim.duration_s,
-                impulse_tests: v.twin.runs.len(),
+                impulse_tests: 1,
+                impulse_linear_n_s: imp.linear_n_s.into(),
+                impulse_angular_n_m_s: imp.angular_n_m_s.into(),
                 stiffest_spring: v.config.stiffest_spring.0.clone(),
                 stiffest_omega_h: v.config.stiffest_spring.1 * sim.dt_s / sim.substeps as f64,
+                twist_rad: g.twist_rad,
+                kinematic_residual_m: g.residual_m,
             },
             tolerances: TolerancesReport {
                 modes: t.modes,
                 eigen_vs_fe_pct: t.eigen_vs_fe_pct,
                 fft_vs_eigen_pct: t.fft_vs_eigen_pct,
+                esprit_vs_eigen_pct: t.esprit_vs_eigen_pct,
                 mac_min: t.mac_min,
+                pairing_window: crate::compare::PAIRING_WINDOW,
+                cluster_gap: crate::compare::CLUSTER_GAP,
             },
             modes: &v.verdict.modes,
+            shapes: &v.verdict.shapes,
             pass: v.verdict.pass,
         }
     }
@@ -124,9 +147,17 @@ fn opt(x: Option<f64>, width: usize, prec: usize) -> String {
     )
 }
 
+fn opt_signed(x: Option<f64>, width: usize, prec: usize) -> String {
+    x.map_or_else(
+        || format!("{:>width$}", "-"),
+        |v| format!("{v:>+width$.prec$}"),
+    )
+}
+
 /// The verdict table for people.
 pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
     let sim = &v.config.sim;
+    let c = &v.twin.convergence;
     out!(
         "{}: psi {} deg, theta {} deg, z {} mm",
         scenario.name,
@@ -135,39 +166,48 @@ pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
         v.pose.z_mm
     );
     out!(
-        "twin: {} segments per limb, dt {:.3e} s x {} substeps x {} sweeps, {:.0} Hz sampling, {:.3} s after each of {} impulses",
+        "twin: {} segments per limb (linear twin also at {} and {}, extrapolated), dt {:.3e} s x {} substeps x {} sweeps, {:.0} Hz sampling, {:.3} s after one impulse",
         v.config.segments_per_limb,
+        c.segments[1],
+        c.segments[2],
         sim.dt_s,
         sim.substeps,
         sim.solver_sweeps,
         sim.sample_rate_hz(),
         sim.duration_s,
-        v.twin.runs.len()
     );
     out!();
     out!(
-        "{:>4} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>6}  verdict",
+        "{:>4} {:>10} {:>4} {:>10} {:>10} {:>9} {:>8} {:>8} {:>10} {:>8} {:>10} {:>8} {:>7}  verdict",
         "mode",
         "FE Hz",
-        "eigen Hz",
+        "twin",
+        "N Hz",
+        "inf Hz",
+        "+/- Hz",
+        "inf-FE%",
+        "N-FE%",
         "FFT Hz",
+        "FFT-N%",
         "ESPRIT Hz",
-        "eig-FE%",
-        "FFT-eig%",
-        "ESP-eig%",
+        "ESP-N%",
         "MAC"
     );
     for m in &v.verdict.modes {
         out!(
-            "{:>4} {:>10.3} {:>10.3} {} {} {:>+8.3} {} {} {:>6.3}  {}",
+            "{:>4} {:>10.3} {:>4} {} {} {} {} {} {} {} {} {} {:>7.4}  {}",
             m.mode,
             m.fe_hz,
-            m.twin_eigen_hz,
+            m.twin_mode.map_or("-".to_string(), |t| t.to_string()),
+            opt(m.twin_eigen_hz, 10, 3),
+            opt(m.twin_extrapolated_hz, 10, 4),
+            opt(m.twin_extrapolation_error_hz, 9, 5),
+            opt_signed(m.eigen_gap_pct, 8, 4),
+            opt_signed(m.discretisation_gap_pct, 8, 3),
             opt(m.twin_fft_hz, 10, 3),
+            opt_signed(m.fft_gap_pct, 8, 4),
             opt(m.twin_esprit_hz, 10, 3),
-            m.eigen_gap_pct,
-            opt(m.fft_gap_pct, 8, 3),
-            opt(m.esprit_gap_pct, 8, 3),
+            opt_signed(m.esprit_gap_pct, 8, 4),
             m.mac,
             if m.pass {
                 "pass".to_string()
@@ -177,11 +217,19 @@ pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
         );
     }
     let t = &scenario.tolerances;
+    let sh = &v.verdict.shapes;
     out!();
     out!(
-        "tolerances: |eigen - FE| <= {} %, |FFT - eigen| <= {} %, MAC >= {}",
+        "shapes: largest off-diagonal MAC {:.4}; cross-orthogonality: smallest diagonal {:.4}, largest off-diagonal {:.4}",
+        sh.largest_off_diagonal_mac,
+        sh.cross_orthogonality_min_diagonal,
+        sh.cross_orthogonality_max_off_diagonal
+    );
+    out!(
+        "tolerances: |inf - FE| <= {} %, |FFT - N| <= {} %, |ESPRIT - N| <= {} %, MAC >= {}",
         t.eigen_vs_fe_pct,
         t.fft_vs_eigen_pct,
+        t.esprit_vs_eigen_pct,
         t.mac_min
     );
     out!(

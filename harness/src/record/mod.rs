@@ -6,12 +6,14 @@
 //! - `fe/modes/mode{j}/{limbs, platform}` on the `mode_phase` timeline: each FE mode shape as an
 //!   animated deformation (one period in 24 steps, its magnification stated in
 //!   `fe/modes/mode{j}/info`);
-//! - `twin/run{j}/bodies` on the `sim_time` timeline: every twin body's pose during impulse
-//!   test j (a small box in its principal frame), displacements and rotations magnified by the
-//!   factor in `twin/run{j}/info`;
-//! - `twin/run{j}/channels/...` on `sim_time`: the sampled velocities;
-//! - `twin/run{j}/spectrum` (amplitude against frequency), with `spectrum/fe_modes` and
-//!   `spectrum/picked_peaks` marking the FE frequencies and the paired peaks;
+//! - `twin/bodies` on the `sim_time` timeline: every twin body's pose after the impulse (a
+//!   small box in its principal frame), displacements and rotations magnified by the factor in
+//!   `twin/info`;
+//! - `twin/channels/...` on `sim_time`: the platform's and the limb tips' velocities;
+//! - `twin/modal/mode{j}` on `sim_time`: the modal coordinate of the twin mode paired with FE
+//!   mode j (the modal filter's output);
+//! - `twin/spectrum/mode{j}` (its amplitude against frequency), with `fe_mode` and
+//!   `picked_peak` marking the FE frequency and the paired peak;
 //! - `verdict` (the table as markdown), `metadata/scenario` (the TOML) and
 //!   `metadata/version`.
 
@@ -215,131 +217,160 @@ pub fn log_fe_modes(rec: &RecordingStream, fe: &Analysis) -> anyhow::Result<()> 
     Ok(())
 }
 
-/// The twin's motion, channels and spectra for every impulse test.
+/// Channels drawn as time series: the platform's velocities and the limb tips' (the bodies at
+/// A_i), names and rows of the full velocity state.
+fn twin_channels(v: &PoseValidation) -> Vec<(String, usize)> {
+    let t = &v.twin.twin;
+    let p = 6 * t.platform;
+    let mut out: Vec<(String, usize)> = ["vx", "vy", "vz", "wx", "wy", "wz"]
+        .iter()
+        .enumerate()
+        .map(|(a, c)| (format!("platform/{c}"), p + a))
+        .collect();
+    for limb in 0..3 {
+        for (a, c) in ["vx", "vy", "vz"].iter().enumerate() {
+            out.push((
+                format!("limb{}/tip/{c}", limb + 1),
+                6 * t.limb_first[limb] + a,
+            ));
+        }
+    }
+    out
+}
+
+/// The twin's motion, channels, modal coordinates and their spectra (one impulse test).
 pub fn log_twin(rec: &RecordingStream, v: &PoseValidation) -> anyhow::Result<()> {
     let twin = &v.twin;
-    for run in &twin.runs {
-        let j = run.target_mode + 1;
-        let path = format!("twin/run{j}");
-        let resp = &run.response;
-        let n = resp.data.first().map_or(0, Vec::len);
-        let dt = 1.0 / resp.sample_rate_hz;
-        // Channels as columns on sim_time.
-        let times: Vec<f64> = (0..n).map(|i| (i + 1) as f64 * dt).collect();
-        for (name, data) in resp.channels.iter().zip(&resp.data) {
-            rec.send_columns(
-                format!("{path}/channels/{name}"),
-                [rerun::TimeColumn::new_duration_secs(
-                    "sim_time",
-                    times.iter().copied(),
-                )],
-                rerun::Scalars::new(data.iter().copied()).columns_of_unit_batches()?,
-            )?;
-        }
-        // Body motion, magnified and decimated.
-        let largest = resp
-            .displacements_m
-            .iter()
-            .flat_map(|frame| frame.iter().map(|d| d.norm()))
-            .fold(0.0, f64::max);
-        let factor = TWIN_MOTION_AMPLITUDE_M / largest.max(f64::MIN_POSITIVE);
-        let every = (n / TWIN_FRAMES).max(1);
-        for (i, (frame, rotations)) in resp
-            .displacements_m
-            .iter()
-            .zip(&resp.rotations_rad)
-            .enumerate()
-            .step_by(every)
-        {
-            rec.set_duration_secs("sim_time", times[i]);
-            let bodies = &twin.twin.bodies;
-            let centres: Vec<[f32; 3]> = bodies
-                .iter()
-                .zip(frame)
-                .map(|(b, d)| p32(&(b.com_m + factor * d)))
-                .collect();
-            // Each body as a small box in its principal frame, its rotation magnified by the
-            // same factor as its displacement.
-            let quats: Vec<rerun::Quaternion> = bodies
-                .iter()
-                .zip(rotations)
-                .map(|(b, r)| {
-                    let q =
-                        nalgebra::Rotation3::from_scaled_axis(factor * r).into_inner() * b.frame;
-                    quat(&q)
-                })
-                .collect();
-            rec.log(
-                format!("{path}/bodies"),
-                &rerun::Boxes3D::from_centers_and_half_sizes(centres, [[0.03f32, 0.02, 0.012]])
-                    .with_quaternions(quats)
-                    .with_colors([[240, 120, 30]]),
-            )?;
-        }
-        rec.reset_time();
-        let imp = &run.impulse;
-        rec.log_static(
-            format!("{path}/info"),
-            &rerun::TextDocument::from_markdown(format!(
-                "## Impulse test {j} (aimed at FE mode {j})\n\nLinear impulse {:.3e} N s, angular impulse \
-                 {:.3e} N m s on the platform. Body displacements and rotations drawn magnified {:.3e} times (the largest, \
-                 {:.3e} m, shown as {:.0} mm).",
-                imp.linear_n_s.norm(),
-                imp.angular_n_m_s.norm(),
-                factor,
-                largest,
-                TWIN_MOTION_AMPLITUDE_M * 1e3
-            )),
+    let resp = &twin.time.response;
+    let n = resp.samples();
+    let dt = 1.0 / resp.sample_rate_hz;
+    let times: Vec<f64> = (0..n).map(|i| (i + 1) as f64 * dt).collect();
+    let time_column = || {
+        [rerun::TimeColumn::new_duration_secs(
+            "sim_time",
+            times.iter().copied(),
+        )]
+    };
+    for (name, row) in twin_channels(v) {
+        rec.send_columns(
+            format!("twin/channels/{name}"),
+            time_column(),
+            rerun::Scalars::new(resp.velocities.row(row).iter().copied())
+                .columns_of_unit_batches()?,
         )?;
-        // Spectrum of the platform channels up to 1.5 times the highest mode compared.
-        let s = spectra(&resp.data, resp.sample_rate_hz, Window::Hann, 4);
-        let f_top = 1.5 * v.fe.modes.frequencies_hz.last().copied().unwrap_or(100.0);
+    }
+    // Body motion, magnified and decimated.
+    let largest = resp
+        .displacements_m
+        .iter()
+        .flat_map(|frame| frame.iter().map(|d| d.norm()))
+        .fold(0.0, f64::max);
+    let factor = TWIN_MOTION_AMPLITUDE_M / largest.max(f64::MIN_POSITIVE);
+    let every = (n / TWIN_FRAMES).max(1);
+    for (i, (frame, rotations)) in resp
+        .displacements_m
+        .iter()
+        .zip(&resp.rotations_rad)
+        .enumerate()
+        .step_by(every)
+    {
+        rec.set_duration_secs("sim_time", times[i]);
+        let bodies = &twin.twin.bodies;
+        let centres: Vec<[f32; 3]> = bodies
+            .iter()
+            .zip(frame)
+            .map(|(b, d)| p32(&(b.com_m + factor * d)))
+            .collect();
+        // Each body as a small box in its principal frame, its rotation magnified by the same
+        // factor as its displacement.
+        let quats: Vec<rerun::Quaternion> = bodies
+            .iter()
+            .zip(rotations)
+            .map(|(b, r)| {
+                let q = nalgebra::Rotation3::from_scaled_axis(factor * r).into_inner() * b.frame;
+                quat(&q)
+            })
+            .collect();
+        rec.log(
+            "twin/bodies",
+            &rerun::Boxes3D::from_centers_and_half_sizes(centres, [[0.03f32, 0.02, 0.012]])
+                .with_quaternions(quats)
+                .with_colors([[240, 120, 30]]),
+        )?;
+    }
+    rec.reset_time();
+    let imp = &twin.time.impulse;
+    rec.log_static(
+        "twin/info",
+        &rerun::TextDocument::from_markdown(format!(
+            "## The twin's impulse test\n\nOne impulse on the platform: linear {:.3e} N s, angular \
+             {:.3e} N m s, a platform speed in a fixed mix of all six directions. {} bodies, {} \
+             springs. Body displacements and rotations drawn magnified {:.3e} times (the largest, \
+             {:.3e} m, shown as {:.0} mm). `twin/modal/mode<j>` is the twin mode paired with FE \
+             mode j, separated by the modal filter q = psi^T M v.",
+            imp.linear_n_s.norm(),
+            imp.angular_n_m_s.norm(),
+            twin.twin.bodies.len(),
+            twin.twin.springs.len(),
+            factor,
+            largest,
+            TWIN_MOTION_AMPLITUDE_M * 1e3
+        )),
+    )?;
+    // Per compared FE mode: its twin partner's modal coordinate and that one's spectrum up to
+    // 1.5 times the highest mode compared, marked at the FE frequency and the picked peak.
+    let f_top = 1.5 * v.fe.modes.frequencies_hz.last().copied().unwrap_or(100.0);
+    for m in &v.verdict.modes {
+        let Some(partner) = m.twin_mode else { continue };
+        let q: Vec<f64> = twin
+            .time
+            .modal
+            .coordinates
+            .row(partner - 1)
+            .iter()
+            .copied()
+            .collect();
+        rec.send_columns(
+            format!("twin/modal/mode{}", m.mode),
+            time_column(),
+            rerun::Scalars::new(q.iter().copied()).columns_of_unit_batches()?,
+        )?;
+        let s = spectra(
+            std::slice::from_ref(&q),
+            resp.sample_rate_hz,
+            Window::Hann,
+            4,
+        );
         let bins: Vec<usize> = (0..s.freqs_hz.len())
             .filter(|&k| s.freqs_hz[k] <= f_top)
             .collect();
-        let amp: Vec<f64> = bins
-            .iter()
-            .map(|&k| {
-                s.values[..6]
-                    .iter()
-                    .map(|c| c[k].norm_sqr())
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .collect();
+        let amp: Vec<f64> = bins.iter().map(|&k| s.values[0][k].norm()).collect();
         let freqs: Vec<f64> = bins.iter().map(|&k| s.freqs_hz[k]).collect();
         let top = amp.iter().copied().fold(0.0, f64::max);
+        let path = format!("twin/spectrum/mode{}", m.mode);
         rec.log_static(
-            format!("{path}/spectrum"),
+            path.as_str(),
             &rerun::BarChart::new(amp.clone()).with_abscissa(freqs.clone()),
         )?;
-        let marks = |targets: &[f64]| -> Vec<f64> {
-            let mut m = vec![0.0; freqs.len()];
-            for &f in targets {
-                if let Some((k, _)) = freqs
+        let mark = |target: Option<f64>| -> Vec<f64> {
+            let mut marks = vec![0.0; freqs.len()];
+            if let Some(f) = target
+                && let Some((k, _)) = freqs
                     .iter()
                     .enumerate()
                     .min_by(|a, b| (a.1 - f).abs().total_cmp(&(b.1 - f).abs()))
-                {
-                    m[k] = top;
-                }
+            {
+                marks[k] = top;
             }
-            m
+            marks
         };
-        let fe_f: Vec<f64> = v.fe.modes.frequencies_hz.clone();
-        let picked: Vec<f64> = v
-            .verdict
-            .modes
-            .iter()
-            .filter_map(|m| m.twin_fft_hz)
-            .collect();
         rec.log_static(
-            format!("{path}/spectrum/fe_modes"),
-            &rerun::BarChart::new(marks(&fe_f)).with_abscissa(freqs.clone()),
+            format!("{path}/fe_mode"),
+            &rerun::BarChart::new(mark(Some(m.fe_hz))).with_abscissa(freqs.clone()),
         )?;
         rec.log_static(
-            format!("{path}/spectrum/picked_peaks"),
-            &rerun::BarChart::new(marks(&picked)).with_abscissa(freqs.clone()),
+            format!("{path}/picked_peak"),
+            &rerun::BarChart::new(mark(m.twin_fft_hz)).with_abscissa(freqs.clone()),
         )?;
     }
     Ok(())
@@ -349,20 +380,25 @@ pub fn log_twin(rec: &RecordingStream, v: &PoseValidation) -> anyhow::Result<()>
 pub fn verdict_markdown(scenario: &Scenario, v: &PoseValidation) -> String {
     let t = &scenario.tolerances;
     let mut s = format!(
-        "# {} at psi {} deg, theta {} deg, z {} mm\n\n| mode | FE Hz | twin eigen Hz | twin FFT Hz | ESPRIT Hz | eigen-FE % | FFT-eigen % | MAC | verdict |\n|---|---|---|---|---|---|---|---|---|\n",
+        "# {} at psi {} deg, theta {} deg, z {} mm\n\n| mode | FE Hz | twin N Hz | twin inf Hz (+/-) | inf-FE % | N-FE % | FFT Hz | FFT-N % | ESPRIT Hz | ESP-N % | MAC | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         scenario.name, v.pose.psi_deg, v.pose.theta_deg, v.pose.z_mm
     );
-    let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+    let opt = |x: Option<f64>, p: usize| x.map_or("-".to_string(), |v| format!("{v:.p$}"));
+    let sig = |x: Option<f64>, p: usize| x.map_or("-".to_string(), |v| format!("{v:+.p$}"));
     for m in &v.verdict.modes {
         s.push_str(&format!(
-            "| {} | {:.3} | {:.3} | {} | {} | {:+.3} | {} | {:.3} | {} |\n",
+            "| {} | {:.3} | {} | {} (+/- {}) | {} | {} | {} | {} | {} | {} | {:.4} | {} |\n",
             m.mode,
             m.fe_hz,
-            m.twin_eigen_hz,
-            opt(m.twin_fft_hz),
-            opt(m.twin_esprit_hz),
-            m.eigen_gap_pct,
-            opt(m.fft_gap_pct),
+            opt(m.twin_eigen_hz, 3),
+            opt(m.twin_extrapolated_hz, 4),
+            opt(m.twin_extrapolation_error_hz, 5),
+            sig(m.eigen_gap_pct, 4),
+            sig(m.discretisation_gap_pct, 3),
+            opt(m.twin_fft_hz, 3),
+            sig(m.fft_gap_pct, 4),
+            opt(m.twin_esprit_hz, 3),
+            sig(m.esprit_gap_pct, 4),
             m.mac,
             if m.pass {
                 "pass".into()
@@ -371,10 +407,15 @@ pub fn verdict_markdown(scenario: &Scenario, v: &PoseValidation) -> String {
             }
         ));
     }
+    let sh = &v.verdict.shapes;
     s.push_str(&format!(
-        "\nTolerances: |eigen - FE| <= {} %, |FFT - eigen| <= {} %, MAC >= {}.\n\n**Verdict: {}**\n",
+        "\nShapes: largest off-diagonal MAC {:.4}; cross-orthogonality smallest diagonal {:.4}, largest off-diagonal {:.4}.\n\nTolerances: |inf - FE| <= {} %, |FFT - N| <= {} %, |ESPRIT - N| <= {} %, MAC >= {}.\n\n**Verdict: {}**\n",
+        sh.largest_off_diagonal_mac,
+        sh.cross_orthogonality_min_diagonal,
+        sh.cross_orthogonality_max_off_diagonal,
         t.eigen_vs_fe_pct,
         t.fft_vs_eigen_pct,
+        t.esprit_vs_eigen_pct,
         t.mac_min,
         verdict_word(&v.verdict)
     ));
@@ -420,24 +461,33 @@ fn send_blueprint(rec: &RecordingStream, modes: usize, twin: bool) -> anyhow::Re
     if twin {
         spatial.insert(
             0,
-            Spatial3DView::new("twin motion, impulse 1")
+            Spatial3DView::new("twin motion")
                 .with_origin("/")
-                .with_contents(["/mechanism/**", "/twin/run1/bodies"])
+                .with_contents(["/mechanism/**", "/twin/bodies"])
                 .into(),
         );
     }
     let mut right: Vec<ContainerLike> = Vec::new();
     if twin {
         right.push(
-            TimeSeriesView::new("impulse 1: platform velocities")
-                .with_origin("/twin/run1/channels/platform")
-                .into(),
+            Tabs::new([
+                TimeSeriesView::new("platform velocities")
+                    .with_origin("/twin/channels/platform")
+                    .into(),
+                TimeSeriesView::new("modal coordinates")
+                    .with_origin("/twin/modal")
+                    .into(),
+            ])
+            .into(),
         );
-        right.push(
-            BarChartView::new("impulse 1: spectrum")
-                .with_origin("/twin/run1/spectrum")
-                .into(),
-        );
+        let spectra: Vec<ContainerLike> = (1..=modes)
+            .map(|j| {
+                BarChartView::new(format!("spectrum, mode {j}"))
+                    .with_origin(format!("/twin/spectrum/mode{j}"))
+                    .into()
+            })
+            .collect();
+        right.push(Tabs::new(spectra).into());
         right.push(
             TextDocumentView::new("verdict")
                 .with_origin("/verdict")

@@ -203,6 +203,7 @@ pub struct RawValidation {
     pub modes: i64,
     pub eigen_vs_fe_pct: f64,
     pub fft_vs_eigen_pct: f64,
+    pub esprit_vs_eigen_pct: f64,
     pub mac_min: f64,
 }
 
@@ -210,9 +211,10 @@ impl Default for RawValidation {
     fn default() -> Self {
         Self {
             modes: 6,
-            eigen_vs_fe_pct: 0.3,
-            fft_vs_eigen_pct: 0.2,
-            mac_min: 0.9,
+            eigen_vs_fe_pct: 0.01,
+            fft_vs_eigen_pct: 0.06,
+            esprit_vs_eigen_pct: 0.06,
+            mac_min: 0.999,
         }
     }
 }

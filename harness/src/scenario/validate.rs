@@ -307,6 +307,7 @@ pub(super) fn validate(
         modes: v.modes as usize,
         eigen_vs_fe_pct: c.positive("validation.eigen_vs_fe_pct", v.eigen_vs_fe_pct)?,
         fft_vs_eigen_pct: c.positive("validation.fft_vs_eigen_pct", v.fft_vs_eigen_pct)?,
+        esprit_vs_eigen_pct: c.positive("validation.esprit_vs_eigen_pct", v.esprit_vs_eigen_pct)?,
         mac_min: c.within(
             "validation.mac_min",
             v.mac_min,

@@ -1,31 +1,61 @@
 //! The twin's own modal analysis: its rigid-body mass matrix and spring stiffness linearised at
-//! the pose, the locked (shear) axes eliminated through the null space of their constraint
-//! rows, and the same eigensolver as the FE model. This separates the discretisation gap
-//! (twin eigen vs FE) from the integration and extraction gap (twin FFT vs twin eigen).
+//! the pose, the locked (shear) axes eliminated by Gauss-Jordan reduction of their constraint
+//! rows, and nalgebra's dense symmetric eigensolver (implicit QR) on the problem reduced
+//! through the Cholesky factor of the mass matrix. This separates the discretisation gap (twin
+//! eigen vs FE) from the integration and extraction gap (twin FFT vs twin eigen).
 //!
 //! DOFs: per body (in [`LumpedTwin::bodies`] order) the displacement of its centre of mass and
 //! its small rotation, base frame: `6 * bodies` in all.
 
-use covalid_model::{ModalParams, ModalSolution, ModelError, modal};
-use nalgebra::{DMatrix, Matrix3, SMatrix};
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, Vector3};
 
-use super::lumped::{AxisSpring, LumpedTwin, Side};
+use super::{
+    TwinError,
+    lumped::{AxisSpring, LumpedTwin, Side},
+};
 
 /// The twin linearised at its pose.
 #[derive(Debug, Clone)]
 pub struct LinearTwin {
-    /// Mass matrix, (6 b, 6 b).
+    /// Mass matrix, (6 b, 6 b), kg and kg·m^2: block diagonal, one 6x6 block a body.
     pub mass: DMatrix<f64>,
     /// Stiffness matrix of the springs, (6 b, 6 b).
     pub stiffness: DMatrix<f64>,
-    /// Basis of the motions the locked axes allow, (6 b, 6 b - locked rows); orthonormal.
+    /// The motions the locked axes allow: columns span the null space of the constraint rows,
+    /// (6 b, 6 b - locked axes). Identity on the free DOFs, the constraints solved for the rest.
     pub basis: DMatrix<f64>,
 }
 
-/// Displacement of `point` on a body with reference `com`: `u + theta x (point - com)`,
-/// i.e. `[I, -[r]x] q`. Shape (3, 6).
-fn point_map(point: &nalgebra::Vector3<f64>, com: &nalgebra::Vector3<f64>) -> SMatrix<f64, 3, 6> {
-    covalid_model::joints::platform_point_map(&(point - com))
+/// The twin's modes, ascending in frequency.
+#[derive(Debug, Clone)]
+pub struct TwinModes {
+    /// Natural frequencies, Hz, ascending.
+    pub frequencies_hz: Vec<f64>,
+    /// Mode shapes over the body DOFs, (6 b, modes), unit modal mass (x^T M x = 1).
+    pub shapes: DMatrix<f64>,
+}
+
+impl TwinModes {
+    /// Number of modes.
+    pub fn len(&self) -> usize {
+        self.frequencies_hz.len()
+    }
+    /// No modes.
+    pub fn is_empty(&self) -> bool {
+        self.frequencies_hz.is_empty()
+    }
+}
+
+/// The displacement of a point `lever` from a body's centre of mass under the body motion
+/// (u, theta): u + theta x lever, i.e. the row block `[I, -[lever]x]`, (3, 6).
+pub fn rigid_point_map(lever: &Vector3<f64>) -> SMatrix<f64, 3, 6> {
+    let mut map = SMatrix::<f64, 3, 6>::zeros();
+    map.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&Matrix3::identity());
+    // theta x r = -r x theta = -[r]x theta.
+    map.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(-lever.cross_matrix()));
+    map
 }
 
 /// Assemble the linearised twin.
@@ -40,90 +70,177 @@ pub fn linearize(twin: &LumpedTwin) -> LinearTwin {
             .copy_from(&b.inertia_world());
     }
     let mut stiffness = DMatrix::zeros(n, n);
-    let mut constraints: Vec<nalgebra::RowDVector<f64>> = Vec::new();
+    let mut constraints: Vec<(Vec<usize>, Vec<f64>)> = Vec::new();
     for s in &twin.springs {
-        // Relative translation at the anchor and relative rotation, as rows over the global
-        // DOFs: delta = B q (6 rows: 3 translation, 3 rotation), b side minus a side.
-        let mut rel = DMatrix::<f64>::zeros(6, n);
+        // The relative motion at the anchor (3 translations, 3 rotations), b side minus a
+        // side, over the DOFs of the bodies involved: (6, 6 per side).
+        let mut sides: Vec<(usize, SMatrix<f64, 6, 6>)> = Vec::with_capacity(2);
         let mut add = |body: usize, sign: f64| {
-            let com = twin.bodies[body].com_m;
-            let map = point_map(&s.anchor_m, &com) * sign;
-            let mut translation = rel.view_mut((0, 6 * body), (3, 6));
-            translation += map;
-            let mut rotation = rel.view_mut((3, 6 * body + 3), (3, 3));
-            rotation += Matrix3::<f64>::identity() * sign;
+            let mut rel = SMatrix::<f64, 6, 6>::zeros();
+            let lever = s.anchor_m - twin.bodies[body].com_m;
+            rel.fixed_view_mut::<3, 6>(0, 0)
+                .copy_from(&(rigid_point_map(&lever) * sign));
+            rel.fixed_view_mut::<3, 3>(3, 3)
+                .copy_from(&(Matrix3::identity() * sign));
+            // Into the spring's axes.
+            let mut local = SMatrix::<f64, 6, 6>::zeros();
+            local
+                .fixed_view_mut::<3, 6>(0, 0)
+                .copy_from(&(s.frame.transpose() * rel.fixed_view::<3, 6>(0, 0)));
+            local
+                .fixed_view_mut::<3, 6>(3, 0)
+                .copy_from(&(s.frame.transpose() * rel.fixed_view::<3, 6>(3, 0)));
+            sides.push((body, local));
         };
         add(s.b, 1.0);
         if let Side::Body(a) = s.a {
             add(a, -1.0);
         }
-        // Into the spring's axes.
-        let mut local = DMatrix::<f64>::zeros(6, n);
-        local
-            .rows_mut(0, 3)
-            .copy_from(&(s.frame.transpose() * rel.rows(0, 3)));
-        local
-            .rows_mut(3, 3)
-            .copy_from(&(s.frame.transpose() * rel.rows(3, 3)));
         for (axis, spring) in s.linear.iter().chain(s.angular.iter()).enumerate() {
-            let row = local.row(axis);
             match *spring {
                 AxisSpring::Free => {}
-                AxisSpring::Stiffness(k) => stiffness += row.transpose() * row * k,
-                AxisSpring::Locked => constraints.push(row.into_owned()),
+                AxisSpring::Stiffness(k) => {
+                    for (bi, ri) in &sides {
+                        for (bj, rj) in &sides {
+                            let block = ri.row(axis).transpose() * rj.row(axis) * k;
+                            let mut target = stiffness.view_mut((6 * bi, 6 * bj), (6, 6));
+                            target += block;
+                        }
+                    }
+                }
+                AxisSpring::Locked => {
+                    let mut dofs = Vec::with_capacity(12);
+                    let mut coefficients = Vec::with_capacity(12);
+                    for (body, rel) in &sides {
+                        for c in 0..6 {
+                            dofs.push(6 * body + c);
+                            coefficients.push(rel[(axis, c)]);
+                        }
+                    }
+                    constraints.push((dofs, coefficients));
+                }
             }
         }
     }
-    let basis = if constraints.is_empty() {
-        DMatrix::identity(n, n)
-    } else {
-        let g = DMatrix::from_rows(&constraints);
-        null_space(&g)
-    };
+    // Exact symmetry (the blocks k r^T r are symmetric up to rounding).
+    let stiffness = (&stiffness + stiffness.transpose()) * 0.5;
     LinearTwin {
+        basis: null_space(n, &constraints),
         mass,
         stiffness,
-        basis,
     }
 }
 
-/// Orthonormal basis of the null space of `g` (rows independent): the orthogonal complement of
-/// its row space, by completing the thin Q of `g^T` with projected unit vectors (two passes of
-/// Gram-Schmidt, enough for orthogonality to rounding).
-fn null_space(g: &DMatrix<f64>) -> DMatrix<f64> {
-    let (rows, cols) = g.shape();
-    let q = g.transpose().qr().q(); // (cols, rows): orthonormal basis of the row space.
-    let mut basis: Vec<nalgebra::DVector<f64>> = Vec::with_capacity(cols - rows);
-    for e in 0..cols {
-        let mut v = nalgebra::DVector::<f64>::zeros(cols);
-        v[e] = 1.0;
-        for _ in 0..2 {
-            let proj = &q * (q.transpose() * &v);
-            v -= proj;
-            for b in &basis {
-                let d = b.dot(&v);
-                v -= b * d;
-            }
-        }
-        let norm = v.norm();
-        if norm > 1e-8 {
-            basis.push(v / norm);
-            if basis.len() == cols - rows {
-                break;
-            }
+/// A basis of the null space of the constraint rows (each given sparsely as DOFs and
+/// coefficients): Gauss-Jordan elimination with the largest remaining entry of each row as its
+/// pivot, then one basis vector per free DOF (1 there, the pivots solved for).
+fn null_space(n: usize, rows: &[(Vec<usize>, Vec<f64>)]) -> DMatrix<f64> {
+    let mut g = DMatrix::<f64>::zeros(rows.len(), n);
+    for (r, (dofs, coefficients)) in rows.iter().enumerate() {
+        for (&d, &c) in dofs.iter().zip(coefficients) {
+            g[(r, d)] += c;
         }
     }
-    DMatrix::from_columns(&basis)
+    let mut pivots: Vec<usize> = Vec::with_capacity(rows.len());
+    let mut is_pivot = vec![false; n];
+    for r in 0..rows.len() {
+        let (col, value) = (0..n)
+            .filter(|&c| !is_pivot[c])
+            .map(|c| (c, g[(r, c)]))
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            .expect("fewer constraints than DOFs");
+        // The constraints are independent (each locks a distinct axis of a distinct pair);
+        // a zero pivot would be a bug in the twin's construction.
+        assert!(value.abs() > 1e-12, "dependent constraint rows in the twin");
+        let scale = 1.0 / value;
+        for c in 0..n {
+            g[(r, c)] *= scale;
+        }
+        for other in 0..rows.len() {
+            if other != r {
+                let f = g[(other, col)];
+                if f != 0.0 {
+                    for c in 0..n {
+                        let v = g[(r, c)];
+                        if v != 0.0 {
+                            g[(other, c)] -= f * v;
+                        }
+                    }
+                }
+            }
+        }
+        pivots.push(col);
+        is_pivot[col] = true;
+    }
+    let free: Vec<usize> = (0..n).filter(|&c| !is_pivot[c]).collect();
+    let mut basis = DMatrix::<f64>::zeros(n, free.len());
+    for (j, &f) in free.iter().enumerate() {
+        basis[(f, j)] = 1.0;
+        for (r, &p) in pivots.iter().enumerate() {
+            basis[(p, j)] = -g[(r, f)];
+        }
+    }
+    basis
 }
 
 impl LinearTwin {
-    /// The lowest modes of the constrained twin; shapes returned in the full body DOFs.
-    pub fn modes(&self, count: usize) -> Result<ModalSolution, ModelError> {
+    /// The lowest `count` modes of the constrained twin; shapes in the full body DOFs.
+    ///
+    /// The reduced problem K_r y = omega^2 M_r y (K_r = T^T K T, M_r = T^T M T) is turned into
+    /// a standard one through M_r = L L^T: A = L^-1 K_r L^-T, whose eigenvalues are omega^2
+    /// (absolute error eps ||A||: below 1e-7 relative on the lowest modes even at 40 segments a
+    /// limb, where the stiffest spring's omega^2 is about 1e8 times the first).
+    pub fn modes(&self, count: usize) -> Result<TwinModes, TwinError> {
         let t = &self.basis;
-        let k = t.transpose() * &self.stiffness * t;
-        let m = t.transpose() * &self.mass * t;
-        let mut sol = modal::solve(&k, &m, &ModalParams { modes: count })?;
-        sol.shapes = t * &sol.shapes;
-        Ok(sol)
+        let kt = &self.stiffness * t;
+        let mt = &self.mass * t;
+        let k_r = t.transpose() * kt;
+        let m_r = t.transpose() * mt;
+        let k_r = (&k_r + k_r.transpose()) * 0.5;
+        let m_r = (&m_r + m_r.transpose()) * 0.5;
+        let chol = m_r
+            .cholesky()
+            .ok_or(TwinError::NotPositiveDefinite { matrix: "mass" })?;
+        let l = chol.l();
+        let x = l
+            .solve_lower_triangular(&k_r)
+            .ok_or(TwinError::NotPositiveDefinite { matrix: "mass" })?;
+        let a = l
+            .solve_lower_triangular(&x.transpose())
+            .ok_or(TwinError::NotPositiveDefinite { matrix: "mass" })?;
+        let a = (&a + a.transpose()) * 0.5;
+        let eig = a.symmetric_eigen();
+        let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+        order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+        let count = count.min(order.len());
+        if eig.eigenvalues[order[0]] <= 0.0 {
+            return Err(TwinError::NotPositiveDefinite {
+                matrix: "stiffness",
+            });
+        }
+        let lt = l.transpose();
+        let mut shapes = DMatrix::zeros(self.mass.nrows(), count);
+        let mut frequencies_hz = Vec::with_capacity(count);
+        for (j, &i) in order.iter().take(count).enumerate() {
+            let y = eig.eigenvectors.column(i).into_owned();
+            let z = lt
+                .solve_upper_triangular(&y)
+                .ok_or(TwinError::NotPositiveDefinite { matrix: "mass" })?;
+            let mut x: DVector<f64> = t * z;
+            // Sign: the largest entry positive, so shapes compare across runs.
+            let big = x
+                .iter()
+                .copied()
+                .fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m });
+            if big < 0.0 {
+                x = -x;
+            }
+            shapes.set_column(j, &x);
+            frequencies_hz.push(eig.eigenvalues[i].sqrt() / std::f64::consts::TAU);
+        }
+        Ok(TwinModes {
+            frequencies_hz,
+            shapes,
+        })
     }
 }

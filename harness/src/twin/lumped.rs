@@ -1,22 +1,34 @@
-//! The twin's lumped description: rigid bodies and the springs between them, built from the
-//! same parameters and pose as the FE model (the rigid finite element method).
+//! The twin's lumped description: rigid bodies and the springs between them (the rigid finite
+//! element method), built from the scenario's plain data and the twin's own geometry.
 //!
-//! - One rigid body per node of a limb mesh (the FE's node layout with `segments` elements per
-//!   limb, so A_i, B_i and C_i sit on their own bodies). Body k spans from the midpoint of
-//!   element k - 1 to the midpoint of element k; it carries that span's beam mass and the
-//!   lumped m_s, m_r, m_c of its node. Its inertia: torsional rho (Ix + Iy) per length, and the
-//!   span's own length inertia rho A s^3 / 12 about the transverse axes, but no cross-section
-//!   rotary inertia in bending (the FE's consistent mass has none).
-//! - Neighbours are joined at the element midpoints by springs of that element's axial EA/l,
-//!   torsional GJ/l and bending E I/l about x_i and y_i; the two shear directions are locked.
-//! - The S joint: springs k_s along the limb frame between the platform and body 0 at A_i,
+//! - Each limb is cut into N segments (the scenario's `twin.segments_per_limb`, times a
+//!   refinement factor for the convergence study) with nodes at A_i, B_i and C_i: N_AB =
+//!   clamp(round(N d_i / L), 1, N - 1) equal segments from A_i to B_i, the rest equal from B_i
+//!   to C_i. A refined twin (factor r) keeps the split of the coarse one, r N_AB and r (N -
+//!   N_AB), so every refinement halves every segment and the lumping error keeps one expansion
+//!   in h^2 (the FE mesh rule of spec §2 rounds anew at every n and would not).
+//! - One rigid body per node. Body k spans from the midpoint of segment k - 1 to the midpoint of
+//!   segment k and carries that span's beam mass and the lumped m_s, m_r, m_c of its node. Its
+//!   inertia: torsional rho I_p per length, the span's own length inertia rho A s^3 / 12 about
+//!   the transverse axes and, for the Timoshenko option only, the section's bending rotary
+//!   inertia rho I per length (the spec's Euler-Bernoulli mass neglects it).
+//! - Neighbours are joined at the segment midpoints by springs of that segment's axial EA/l,
+//!   torsional GJ/l and bending EI/l about x_i and y_i; the two shear directions are locked
+//!   (Euler-Bernoulli) or springs kappa G A / l (Timoshenko).
+//! - The S joint: springs along the limb frame between the platform and the body at A_i,
 //!   rotations free. The R joint: k_r1 and k_r2 in the limb frame between the ground and the
-//!   body at B_i. The platform: one body at A with its mass and inertia.
+//!   body at B_i. The platform: one body at A with its mass and principal inertia.
 //!
-//! Everything is in the base frame, SI units, nalgebra types. `super::sim` converts to rapier.
+//! Everything in the base frame, SI units, nalgebra types; `super::sim` converts to rapier.
 
-use covalid_model::{A3Params, ModelError, Pose, assembly::limb_mesh, inverse_position};
-use nalgebra::{Matrix3, Vector3};
+use covalid_model::{A3Params, BeamTheory};
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+use super::{
+    geometry::TwinGeometry,
+    linear::rigid_point_map,
+    section::{TwinSection, s_joint_series_n_per_m, section, shear_modulus_pa},
+};
 
 /// Stiffness of one spring axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,6 +54,8 @@ pub struct Body {
     pub frame: Matrix3<f64>,
     /// Principal inertia about the centre of mass, along `frame`'s columns, kg·m^2.
     pub principal_inertia_kg_m2: Vector3<f64>,
+    /// For a limb body: the limb (0-based) and the arc-length span it covers from A_i, m.
+    pub limb_span: Option<(usize, f64, f64)>,
 }
 
 impl Body {
@@ -63,7 +77,7 @@ pub enum Side {
 /// What a spring models (for messages and energy accounting).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SpringKind {
-    /// The beam between two limb bodies (limb, element).
+    /// The beam between two limb bodies (limb, segment).
     Beam { limb: usize, element: usize },
     /// A limb's S joint.
     SJoint { limb: usize },
@@ -102,13 +116,61 @@ pub struct Spring {
     pub angular: [AxisSpring; 3],
 }
 
+/// Where a limb's nodes lie.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimbLayout {
+    /// Segments between A_i and B_i.
+    pub segments_ab: usize,
+    /// Arc length of every node from A_i, m: A_i first (0), C_i last (L).
+    pub node_arcs_m: Vec<f64>,
+}
+
+impl LimbLayout {
+    /// The node at B_i.
+    pub fn b(&self) -> usize {
+        self.segments_ab
+    }
+    /// Segments in all.
+    pub fn segments(&self) -> usize {
+        self.node_arcs_m.len() - 1
+    }
+}
+
+/// The node layout of a limb at joint distance `d_m`: `base` segments split at B_i by rounding,
+/// then every segment cut into `refinement` equal parts.
+pub fn limb_layout(base: usize, refinement: usize, d_m: f64, length_m: f64) -> LimbLayout {
+    let ab = ((base as f64 * d_m / length_m).round() as usize).clamp(1, base - 1);
+    let (n, n_ab) = (base * refinement, ab * refinement);
+    let node_arcs_m = (0..=n)
+        .map(|k| {
+            if k <= n_ab {
+                d_m * k as f64 / n_ab as f64
+            } else if k == n {
+                length_m
+            } else {
+                d_m + (length_m - d_m) * (k - n_ab) as f64 / (n - n_ab) as f64
+            }
+        })
+        .collect();
+    LimbLayout {
+        segments_ab: n_ab,
+        node_arcs_m,
+    }
+}
+
 /// The twin at one pose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LumpedTwin {
+    /// The mechanism at the pose, as the twin solved it.
+    pub geometry: TwinGeometry,
+    /// The section constants used.
+    pub section: TwinSection,
     /// All bodies: limb 1 nodes A..C, limb 2, limb 3, then the platform (last).
     pub bodies: Vec<Body>,
     /// All springs.
     pub springs: Vec<Spring>,
+    /// The limbs' node layouts.
+    pub layouts: [LimbLayout; 3],
     /// Body index of node k of limb i is `limb_first[i] + k`.
     pub limb_first: [usize; 3],
     /// Index of the body at B_i for each limb.
@@ -117,46 +179,105 @@ pub struct LumpedTwin {
     pub platform: usize,
 }
 
+impl LumpedTwin {
+    /// The body of limb `limb` whose span holds arc length `arc_m` (the nearer one on a
+    /// boundary).
+    pub fn body_at(&self, limb: usize, arc_m: f64) -> usize {
+        let first = self.limb_first[limb];
+        let count = self.layouts[limb].node_arcs_m.len();
+        (first..first + count)
+            .find(|&i| matches!(self.bodies[i].limb_span, Some((_, _, hi)) if arc_m <= hi))
+            .unwrap_or(first + count - 1)
+    }
+}
+
+/// A point of the machine whose motion is read from a twin mode: on the platform (lever from A)
+/// or on a limb (arc length from A_i).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Point {
+    /// A platform point, its lever from A in the base frame, m.
+    Platform(Vector3<f64>),
+    /// A limb point: the limb (0-based) and its arc length from A_i, m.
+    Limb(usize, f64),
+}
+
+impl LumpedTwin {
+    /// The translation of `point` in each mode (column) of `shapes` (6 DOFs a body), one row
+    /// block of 3 a point: the rigid motion of the body that carries it, u + theta x lever.
+    pub fn translations_at(&self, shapes: &DMatrix<f64>, points: &[Point]) -> DMatrix<f64> {
+        let mut out = DMatrix::zeros(3 * points.len(), shapes.ncols());
+        for (k, point) in points.iter().enumerate() {
+            let (body, at) = match *point {
+                Point::Platform(lever) => (self.platform, self.geometry.p + lever),
+                Point::Limb(limb, arc) => {
+                    (self.body_at(limb, arc), self.geometry.limbs[limb].at(arc))
+                }
+            };
+            let map = rigid_point_map(&(at - self.bodies[body].com_m));
+            let rows = map * shapes.rows(6 * body, 6);
+            out.rows_mut(3 * k, 3).copy_from(&rows);
+        }
+        out
+    }
+
+    /// The platform's 6 DOFs (displacement of A, rotation) of each mode of `shapes`, (6, modes).
+    pub fn platform_motion(&self, shapes: &DMatrix<f64>) -> DMatrix<f64> {
+        shapes.rows(6 * self.platform, 6).into_owned()
+    }
+}
+
 struct PointMass {
     arc_m: f64,
     mass_kg: f64,
 }
 
-/// Build the lumped twin with `segments` elements per limb.
-pub fn build(params: &A3Params, pose: &Pose, segments: usize) -> Result<LumpedTwin, ModelError> {
-    let geometry = inverse_position(&params.geometry, pose)?;
-    let props = params.section.properties();
+/// Build the twin at `geometry` with `base` segments per limb refined `refinement` times.
+pub fn build(
+    params: &A3Params,
+    geometry: &TwinGeometry,
+    base: usize,
+    refinement: usize,
+) -> LumpedTwin {
+    let props = section(&params.section);
     let mat = &params.material;
     let (e, g, rho) = (
         mat.youngs_modulus_pa,
-        mat.shear_modulus_pa(),
+        shear_modulus_pa(mat),
         mat.density_kg_per_m3,
     );
     let rho_a = rho * props.area_m2;
     let length = params.geometry.limb_length_m;
-    let k_s = params.s_joint.series_n_per_m();
-    let k_r1 = params.r_joint.translational_n_per_m;
-    let k_r2 = params.r_joint.rotational_nm_per_rad;
+    let k_s = s_joint_series_n_per_m(&params.s_joint);
+    let r = &params.r_joint;
+    let timoshenko = match params.mesh.beam_theory {
+        BeamTheory::EulerBernoulli => None,
+        BeamTheory::Timoshenko {
+            shear_coefficient_x,
+            shear_coefficient_y,
+        } => Some((shear_coefficient_x, shear_coefficient_y)),
+    };
 
-    let mut bodies = Vec::with_capacity(3 * (segments + 1) + 1);
-    let mut springs = Vec::with_capacity(3 * (segments + 2));
+    let layouts: [LimbLayout; 3] =
+        std::array::from_fn(|limb| limb_layout(base, refinement, geometry.limbs[limb].d_m, length));
+    let per_limb = layouts[0].node_arcs_m.len();
+    let mut bodies = Vec::with_capacity(3 * per_limb + 1);
+    let mut springs = Vec::with_capacity(3 * (per_limb + 1));
     let mut limb_first = [0; 3];
     let mut r_body = [0; 3];
     for (limb, lp) in geometry.limbs.iter().enumerate() {
-        let s = lp.s();
-        let mesh = limb_mesh(segments, length, lp.d_m, &lp.a, &s);
-        let arcs = &mesh.node_arc_m;
+        let layout = &layouts[limb];
+        let arcs = &layout.node_arcs_m;
+        let n = layout.segments();
         let first = bodies.len();
         limb_first[limb] = first;
-        r_body[limb] = first + mesh.b();
-        let at = |arc: f64| lp.a - arc * s;
-        for k in 0..=segments {
+        r_body[limb] = first + layout.b();
+        for k in 0..=n {
             let lo = if k == 0 {
                 0.0
             } else {
                 0.5 * (arcs[k - 1] + arcs[k])
             };
-            let hi = if k == segments {
+            let hi = if k == n {
                 length
             } else {
                 0.5 * (arcs[k] + arcs[k + 1])
@@ -168,8 +289,8 @@ pub fn build(params: &A3Params, pose: &Pose, segments: usize) -> Result<LumpedTw
             }];
             for (node, m) in [
                 (0, params.masses.ms_kg),
-                (mesh.b(), params.masses.mr_kg),
-                (segments, params.masses.mc_kg),
+                (layout.b(), params.masses.mr_kg),
+                (n, params.masses.mc_kg),
             ] {
                 if node == k && m > 0.0 {
                     points.push(PointMass {
@@ -180,59 +301,71 @@ pub fn build(params: &A3Params, pose: &Pose, segments: usize) -> Result<LumpedTw
             }
             let mass: f64 = points.iter().map(|p| p.mass_kg).sum();
             let com_arc = points.iter().map(|p| p.mass_kg * p.arc_m).sum::<f64>() / mass;
-            // Transverse inertia about the centre of mass: the span's length inertia plus the
-            // parallel-axis terms of every piece (the span's own centre and the point masses).
+            // About the centre of mass: the span's length inertia plus every piece's parallel
+            // axis term (the span's own centre and the point masses).
             let transverse = rho_a * span.powi(3) / 12.0
                 + points
                     .iter()
                     .map(|p| p.mass_kg * (p.arc_m - com_arc).powi(2))
                     .sum::<f64>();
-            let axial = rho * props.polar_m4() * span;
+            let rotary = match timoshenko {
+                Some(_) => Vector3::new(rho * props.i_x_m4 * span, rho * props.i_y_m4 * span, 0.0),
+                None => Vector3::zeros(),
+            };
             bodies.push(Body {
                 name: format!("limb{}/node{k}", limb + 1),
                 mass_kg: mass,
-                com_m: at(com_arc),
+                com_m: lp.at(com_arc),
                 frame: lp.frame,
-                principal_inertia_kg_m2: Vector3::new(transverse, transverse, axial),
+                principal_inertia_kg_m2: Vector3::new(
+                    transverse,
+                    transverse,
+                    rho * props.polar_m4 * span,
+                ) + rotary,
+                limb_span: Some((limb, lo, hi)),
             });
         }
-        for element in 0..segments {
-            let l = arcs[element + 1] - arcs[element];
+        for segment in 0..n {
+            let l = arcs[segment + 1] - arcs[segment];
             let k = AxisSpring::Stiffness;
+            let shear = |kappa: f64| k(kappa * g * props.area_m2 / l);
+            let (shear_x, shear_y) = match timoshenko {
+                Some((kx, ky)) => (shear(kx), shear(ky)),
+                None => (AxisSpring::Locked, AxisSpring::Locked),
+            };
             springs.push(Spring {
-                kind: SpringKind::Beam { limb, element },
-                a: Side::Body(first + element),
-                b: first + element + 1,
-                anchor_m: at(0.5 * (arcs[element] + arcs[element + 1])),
+                kind: SpringKind::Beam {
+                    limb,
+                    element: segment,
+                },
+                a: Side::Body(first + segment),
+                b: first + segment + 1,
+                anchor_m: lp.at(0.5 * (arcs[segment] + arcs[segment + 1])),
                 frame: lp.frame,
-                linear: [
-                    AxisSpring::Locked,
-                    AxisSpring::Locked,
-                    k(e * props.area_m2 / l),
-                ],
+                linear: [shear_x, shear_y, k(e * props.area_m2 / l)],
                 angular: [
-                    k(e * props.ix_m4 / l),
-                    k(e * props.iy_m4 / l),
-                    k(g * props.torsion_constant_m4 / l),
+                    k(e * props.i_x_m4 / l),
+                    k(e * props.i_y_m4 / l),
+                    k(g * props.torsion_m4 / l),
                 ],
             });
         }
-        let r_angular_x = if params.r_joint.free_about_revolute_axis {
+        let about_revolute_axis = if r.free_about_revolute_axis {
             AxisSpring::Free
         } else {
-            AxisSpring::Stiffness(k_r2.x)
+            AxisSpring::Stiffness(r.rotational_nm_per_rad.x)
         };
         springs.push(Spring {
             kind: SpringKind::RJoint { limb },
             a: Side::Ground,
-            b: first + mesh.b(),
+            b: first + layout.b(),
             anchor_m: lp.b,
             frame: lp.frame,
-            linear: k_r1.map(AxisSpring::Stiffness).into(),
+            linear: r.translational_n_per_m.map(AxisSpring::Stiffness).into(),
             angular: [
-                r_angular_x,
-                AxisSpring::Stiffness(k_r2.y),
-                AxisSpring::Stiffness(k_r2.z),
+                about_revolute_axis,
+                AxisSpring::Stiffness(r.rotational_nm_per_rad.y),
+                AxisSpring::Stiffness(r.rotational_nm_per_rad.z),
             ],
         });
     }
@@ -243,6 +376,7 @@ pub fn build(params: &A3Params, pose: &Pose, segments: usize) -> Result<LumpedTw
         com_m: geometry.p,
         frame: geometry.rotation,
         principal_inertia_kg_m2: params.platform.inertia_kg_m2,
+        limb_span: None,
     });
     for (limb, lp) in geometry.limbs.iter().enumerate() {
         springs.push(Spring {
@@ -255,11 +389,14 @@ pub fn build(params: &A3Params, pose: &Pose, segments: usize) -> Result<LumpedTw
             angular: [AxisSpring::Free; 3],
         });
     }
-    Ok(LumpedTwin {
+    LumpedTwin {
+        geometry: *geometry,
+        section: props,
         bodies,
         springs,
+        layouts,
         limb_first,
         r_body,
         platform,
-    })
+    }
 }

@@ -1,32 +1,79 @@
 //! The independent time-domain twin: the A3 head as a lumped multibody model (rigid bodies and
-//! springs) in rapier, struck by impulses on the platform, plus its own linearised modal
-//! analysis.
+//! springs) in rapier, struck by one impulse on the platform, plus its own linearised modal
+//! analysis at N, 2N and 4N segments per limb, extrapolated to N -> infinity.
 //!
-//! [`run`] builds the twin at a pose, solves its linearised modes, and runs one impulse test per
-//! FE mode to compare: the impulse on the platform is that mode's platform motion weighted by
-//! the platform's mass (`J = M_P phi_P`), which excites that mode most and its neighbours by
-//! their platform-mass overlap only. The tests run in parallel.
+//! **Invariant: the twin is a second implementation of the specification, not a client of the
+//! FE model.** It reads the scenario's plain data (the parameter types of `covalid_model`, its
+//! error type, the pose) and derives everything else with its own code: the platform pose and
+//! limb frames (the R-plane constraints solved by Newton's method, [`geometry`]), the section
+//! constants (parry's mass properties of the hollow box, Bredt's torsion formula,
+//! [`section`]), the S-joint series rule, the node layout and its refinement ([`lumped`]), the
+//! point map of the linearisation and the eigen-solution (nalgebra's dense symmetric QR,
+//! [`linear`]). A slip in code both models shared would move both together, and the gate could
+//! not see it; the duplication is the point. `harness/tests/tidy.rs` reads this folder's
+//! source and fails if it names anything of `covalid_model` but the parameter types and the
+//! error, or any harness module but the generic numerics (`signal`, `correlation`).
+//!
+//! [`run`] builds the twin at a pose, solves its modes at three refinements ([`convergence`]),
+//! and strikes the rapier twin once: an impulse on the platform that gives it a speed in a
+//! fixed direction of all six platform motions, so that every mode with platform motion rings.
+//! The response is recorded on every body (the full velocity state), and the modes are
+//! separated afterwards by the twin's own modal filter, q_j(t) = psi_j^T M v(t), which is exact
+//! for the linearised twin whatever the frequency spacing (see [`ModalResponse`]).
 
+pub mod convergence;
 pub mod convert;
+pub mod geometry;
 pub mod linear;
 pub mod lumped;
+pub mod section;
 pub mod sim;
 
-use covalid_model::{ModalSolution, ModelError};
-use nalgebra::{Matrix3, Vector3};
-use rayon::prelude::*;
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
 
+use convergence::Convergence;
+use linear::TwinModes;
 use lumped::{AxisSpring, LumpedTwin, Side};
 use sim::{Impulse, Response, SimParams};
 
-/// Settings of the twin (the scenario's `[twin]` table), SI units.
+/// What can go wrong in the twin.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TwinError {
+    /// A limb's |A_i - B_i| is not strictly between 0 and the limb length.
+    #[error(
+        "pose unreachable: limb {limb} needs d = {d_mm:.3} mm between its S and R joints, \
+         but d must lie strictly between 0 and the limb length {length_mm:.3} mm"
+    )]
+    Unreachable {
+        /// Limb number, 1 to 3.
+        limb: usize,
+        /// The distance the pose asks for, mm.
+        d_mm: f64,
+        /// The limb length, mm.
+        length_mm: f64,
+    },
+    /// Newton's method on the R-plane constraints did not converge.
+    #[error("the twin's inverse position did not converge (largest residual {residual_m:.3e} m)")]
+    Kinematics {
+        /// The largest constraint residual reached, m.
+        residual_m: f64,
+    },
+    /// A matrix of the linearised twin that must be positive definite is not.
+    #[error("the twin's linearised {matrix} matrix is not positive definite")]
+    NotPositiveDefinite {
+        /// `"mass"` or `"stiffness"`.
+        matrix: &'static str,
+    },
+}
+
+/// Settings of the twin (the scenario's `[twin]` table, resolved), SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TwinConfig {
-    /// Rigid segments (elements) per limb, N.
+    /// Rigid segments per limb of the rapier twin, N (the linear twin also runs at 2N, 4N).
     pub segments_per_limb: usize,
     /// Integration and sampling.
     pub sim: SimParams,
-    /// Largest platform speed (of A, or r_p times its angular speed) the impulse gives, m/s.
+    /// Platform speed the impulse gives (of A, and r_p times its angular speed), m/s.
     pub impulse_speed_m_per_s: f64,
     /// The stiffest spring, which bounds the step: its name and local frequency, rad/s.
     pub stiffest_spring: (String, f64),
@@ -100,73 +147,125 @@ pub fn check_step(stiffest: &(String, f64), sim: &SimParams) -> Result<(), StepT
     Ok(())
 }
 
-/// One impulse test and what it was for.
-#[derive(Debug, Clone)]
-pub struct ImpulseRun {
-    /// The FE mode (0-based) whose platform motion shaped the impulse.
-    pub target_mode: usize,
-    /// The impulse.
-    pub impulse: Impulse,
-    /// The response.
-    pub response: Response,
-}
-
-/// The twin solved and tested at one pose.
-#[derive(Debug, Clone)]
-pub struct TwinResult {
-    /// The lumped model.
-    pub twin: LumpedTwin,
-    /// Its linearised modes (shapes over the body DOFs: 6 per body, platform last).
-    pub eigen: ModalSolution,
-    /// One impulse test per FE mode compared.
-    pub runs: Vec<ImpulseRun>,
-}
-
 /// The platform's 6x6 mass matrix in the base frame (displacement of A, rotation).
-pub fn platform_mass(twin: &LumpedTwin) -> nalgebra::Matrix6<f64> {
+pub fn platform_mass(twin: &LumpedTwin) -> Matrix6<f64> {
     let p = &twin.bodies[twin.platform];
-    let mut m = nalgebra::Matrix6::zeros();
+    let mut m = Matrix6::zeros();
     m.fixed_view_mut::<3, 3>(0, 0)
         .copy_from(&(Matrix3::identity() * p.mass_kg));
     m.fixed_view_mut::<3, 3>(3, 3).copy_from(&p.inertia_world());
     m
 }
 
-/// Build, solve and test the twin. `fe_platform_shapes[j]` is FE mode j's platform motion
-/// (displacement of A, rotation); `rp_m` scales rotations into speeds for the impulse size.
+/// The direction of the platform velocity the impulse gives: a fixed mix of all three
+/// translations and all three rotations (rotations scaled by 1 / r_p), so that no mode with
+/// platform motion is left out by symmetry. The numbers are arbitrary but not "round": at the
+/// home pose no lateral direction, axis or diagonal of the three-fold symmetric machine is
+/// singled out.
+const IMPULSE_DIRECTION: [f64; 6] = [0.83, 0.57, 0.64, 0.71, 0.52, 0.93];
+
+/// The twin's modes separated from one impulse response.
+///
+/// With the twin's eigenvectors psi_j (unit modal mass) and its mass matrix M, the modal
+/// velocity is q_j(t) = psi_j^T M v(t) for the full velocity state v of every body: the mass
+/// orthogonality of the modes makes this exact for the linearised twin, so each q_j is one
+/// mode's free decay alone, however close its neighbours are. What rapier adds beyond the
+/// linear model (its integration error, its Gauss-Seidel sweeps) shows as a shift of q_j's
+/// frequency, which is what the FFT and ESPRIT gaps measure.
+#[derive(Debug, Clone)]
+pub struct ModalResponse {
+    /// One row per twin mode (level N, as in [`Convergence::levels`]`[0]`), one column per
+    /// sample: the modal velocity, sqrt(kg)·m/s.
+    pub coordinates: DMatrix<f64>,
+    /// The initial modal velocity the impulse gave each mode (psi_j^T J), for its size.
+    pub excitation: Vec<f64>,
+}
+
+/// The rapier twin's impulse test: what struck it, what it did, and its modes separated.
+#[derive(Debug, Clone)]
+pub struct TimeDomain {
+    /// The impulse on the platform.
+    pub impulse: Impulse,
+    /// The sampled response.
+    pub response: Response,
+    /// The response separated into the twin's modes (level N).
+    pub modal: ModalResponse,
+}
+
+/// The twin solved and tested at one pose.
+#[derive(Debug, Clone)]
+pub struct TwinResult {
+    /// The lumped model at N segments per limb (the one rapier runs).
+    pub twin: LumpedTwin,
+    /// Its modes at N, 2N and 4N segments and their extrapolation.
+    pub convergence: Convergence,
+    /// The impulse test.
+    pub time: TimeDomain,
+}
+
+impl TwinResult {
+    /// The twin's own modes at N segments (the rapier twin's).
+    pub fn eigen(&self) -> &TwinModes {
+        &self.convergence.levels[0]
+    }
+}
+
+/// How many modes the twin solves: the compared ones and a margin, so that a mode the FE model
+/// lists among its lowest but the twin puts a little higher still has a partner.
+pub fn modes_to_solve(compared: usize) -> usize {
+    compared + 6
+}
+
+/// Strike the rapier twin once and separate its modes. `config.sim` holds the integration
+/// settings; `speed` is the platform speed the impulse gives, m/s.
 pub fn run(
     twin: LumpedTwin,
+    convergence: Convergence,
     config: &TwinConfig,
-    fe_platform_shapes: &[nalgebra::Vector6<f64>],
     rp_m: f64,
-) -> Result<TwinResult, ModelError> {
-    let linear = linear::linearize(&twin);
-    let eigen = linear.modes(fe_platform_shapes.len().max(1) + 2)?;
+) -> TwinResult {
     let mp = platform_mass(&twin);
-    let runs = fe_platform_shapes
-        .par_iter()
-        .enumerate()
-        .map(|(j, phi)| {
-            let speed = Vector3::new(phi[0], phi[1], phi[2])
-                .norm()
-                .max(rp_m * Vector3::new(phi[3], phi[4], phi[5]).norm());
-            let scale = if speed > 0.0 {
-                config.impulse_speed_m_per_s / speed
-            } else {
-                0.0
-            };
-            let j_vec = mp * phi * scale;
-            let impulse = Impulse {
-                linear_n_s: Vector3::new(j_vec[0], j_vec[1], j_vec[2]),
-                angular_n_m_s: Vector3::new(j_vec[3], j_vec[4], j_vec[5]),
-            };
-            let response = sim::impulse_test(&twin, &config.sim, &impulse);
-            ImpulseRun {
-                target_mode: j,
-                impulse,
-                response,
-            }
-        })
+    let d = IMPULSE_DIRECTION;
+    let dir = Vector6::from_column_slice(&d);
+    let linear = Vector3::new(dir[0], dir[1], dir[2]).normalize();
+    let angular = Vector3::new(dir[3], dir[4], dir[5]).normalize() / rp_m;
+    let v0 = Vector6::new(
+        linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+    ) * config.impulse_speed_m_per_s;
+    let j = mp * v0;
+    let impulse = Impulse {
+        linear_n_s: Vector3::new(j[0], j[1], j[2]),
+        angular_n_m_s: Vector3::new(j[3], j[4], j[5]),
+    };
+    let response = sim::impulse_test(&twin, &config.sim, &impulse);
+    let modal = modal_response(&twin, &convergence.levels[0], &response, &j);
+    TwinResult {
+        twin,
+        convergence,
+        time: TimeDomain {
+            impulse,
+            response,
+            modal,
+        },
+    }
+}
+
+/// The modal filter q_j(t) = psi_j^T M v(t) (see [`ModalResponse`]).
+pub fn modal_response(
+    twin: &LumpedTwin,
+    modes: &TwinModes,
+    response: &Response,
+    impulse: &Vector6<f64>,
+) -> ModalResponse {
+    let lin = linear::linearize(twin);
+    let filter = modes.shapes.transpose() * &lin.mass; // (modes, 6 b)
+    let coordinates = &filter * &response.velocities;
+    let p = 6 * twin.platform;
+    let excitation = (0..modes.len())
+        .map(|m| (0..6).map(|r| modes.shapes[(p + r, m)] * impulse[r]).sum())
         .collect();
-    Ok(TwinResult { twin, eigen, runs })
+    ModalResponse {
+        coordinates,
+        excitation,
+    }
 }

@@ -3,12 +3,12 @@
 //! rapier's own constraints), no gravity, an impulse on the platform, and the response sampled
 //! at a fixed rate.
 
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, Vector3};
 use rapier3d_f64::prelude::*;
 
 use super::{
     convert::{pose_to_glam, vec_from_glam, vec_to_glam},
-    lumped::{AxisSpring, LumpedTwin, Side},
+    lumped::{AxisSpring, Body, LumpedTwin, Side, Spring},
 };
 
 /// How the twin is integrated and sampled.
@@ -55,21 +55,46 @@ pub struct Impulse {
 pub struct Response {
     /// Samples per second.
     pub sample_rate_hz: f64,
-    /// Channel names, e.g. `platform/vx`, `platform/wz`, `limb1/tip/vy`.
-    pub channels: Vec<String>,
-    /// One row per channel, one column per sample (velocities in m/s and rad/s).
-    pub data: Vec<Vec<f64>>,
+    /// The full velocity state at each sample: per body (in [`LumpedTwin::bodies`] order) the
+    /// velocity of its centre of mass and its angular velocity, base frame, m/s and rad/s; one
+    /// column per sample, (6 bodies, samples). The twin's DOF order, so modal filters apply.
+    pub velocities: DMatrix<f64>,
     /// Every body's displacement from its rest position at each sample (m), for recordings.
     pub displacements_m: Vec<Vec<Vector3<f64>>>,
     /// Every body's rotation from its rest orientation at each sample (rotation vector, rad).
     pub rotations_rad: Vec<Vec<Vector3<f64>>>,
 }
 
-/// Platform channels: velocity of A (x, y, z), then angular velocity (x, y, z), base frame.
-pub const PLATFORM_CHANNELS: usize = 6;
+impl Response {
+    /// Number of samples.
+    pub fn samples(&self) -> usize {
+        self.velocities.ncols()
+    }
+}
+
+/// What rapier is given: the bodies, the springs between them and which body is the platform.
+#[derive(Debug, Clone, Copy)]
+pub struct World<'a> {
+    /// The bodies.
+    pub bodies: &'a [Body],
+    /// The springs.
+    pub springs: &'a [Spring],
+    /// Index of the body the impulse strikes.
+    pub platform: usize,
+}
+
+impl<'a> From<&'a LumpedTwin> for World<'a> {
+    fn from(twin: &'a LumpedTwin) -> Self {
+        Self {
+            bodies: &twin.bodies,
+            springs: &twin.springs,
+            platform: twin.platform,
+        }
+    }
+}
 
 /// Build the rapier world for `twin`.
-fn build_world(twin: &LumpedTwin, sim: &SimParams) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
+fn build_world(twin: World<'_>, sim: &SimParams) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::ZERO;
     world.integration_parameters.dt = sim.dt_s;
@@ -96,7 +121,7 @@ fn build_world(twin: &LumpedTwin, sim: &SimParams) -> (PhysicsWorld, Vec<RigidBo
         .collect();
     const LIN: [JointAxis; 3] = [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ];
     const ANG: [JointAxis; 3] = [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ];
-    for s in &twin.springs {
+    for s in twin.springs {
         // The joint frame on each side: its axes are the spring's, its origin the anchor.
         let local = |side: Side| match side {
             Side::Ground => pose_to_glam(&s.anchor_m, &s.frame),
@@ -143,7 +168,12 @@ fn build_world(twin: &LumpedTwin, sim: &SimParams) -> (PhysicsWorld, Vec<RigidBo
 
 /// Run one impulse test: step once (an impulse before the first step is lost), apply the
 /// impulse to the platform, then integrate `duration_s` and sample every `sample_every` steps.
-pub fn impulse_test(twin: &LumpedTwin, sim: &SimParams, impulse: &Impulse) -> Response {
+pub fn impulse_test<'a>(
+    twin: impl Into<World<'a>>,
+    sim: &SimParams,
+    impulse: &Impulse,
+) -> Response {
+    let twin = twin.into();
     let (mut world, handles) = build_world(twin, sim);
     world.step();
     let platform = handles[twin.platform];
@@ -152,18 +182,8 @@ pub fn impulse_test(twin: &LumpedTwin, sim: &SimParams, impulse: &Impulse) -> Re
         rb.apply_impulse(vec_to_glam(&impulse.linear_n_s), true);
         rb.apply_torque_impulse(vec_to_glam(&impulse.angular_n_m_s), true);
     }
-    let mut channels: Vec<String> = ["vx", "vy", "vz", "wx", "wy", "wz"]
-        .iter()
-        .map(|c| format!("platform/{c}"))
-        .collect();
-    let tips: Vec<usize> = twin.limb_first.to_vec();
-    for limb in 0..3 {
-        for c in ["vx", "vy", "vz"] {
-            channels.push(format!("limb{}/tip/{c}", limb + 1));
-        }
-    }
     let samples = sim.samples();
-    let mut data = vec![Vec::with_capacity(samples); channels.len()];
+    let mut velocities = DMatrix::zeros(6 * handles.len(), samples);
     let mut displacements_m = Vec::with_capacity(samples);
     let rest: Vec<Vector3<f64>> = twin.bodies.iter().map(|b| b.com_m).collect();
     let rest_rotations: Vec<_> = handles
@@ -171,20 +191,16 @@ pub fn impulse_test(twin: &LumpedTwin, sim: &SimParams, impulse: &Impulse) -> Re
         .map(|h| *world.bodies[*h].rotation())
         .collect();
     let mut rotations_rad = Vec::with_capacity(samples);
-    for _ in 0..samples {
+    for k in 0..samples {
         for _ in 0..sim.sample_every {
             world.step();
         }
-        let p = &world.bodies[platform];
-        let (v, w) = (vec_from_glam(p.linvel()), vec_from_glam(p.angvel()));
-        for a in 0..3 {
-            data[a].push(v[a]);
-            data[3 + a].push(w[a]);
-        }
-        for (limb, &tip) in tips.iter().enumerate() {
-            let v = vec_from_glam(world.bodies[handles[tip]].linvel());
+        for (i, h) in handles.iter().enumerate() {
+            let b = &world.bodies[*h];
+            let (v, w) = (vec_from_glam(b.linvel()), vec_from_glam(b.angvel()));
             for a in 0..3 {
-                data[PLATFORM_CHANNELS + 3 * limb + a].push(v[a]);
+                velocities[(6 * i + a, k)] = v[a];
+                velocities[(6 * i + 3 + a, k)] = w[a];
             }
         }
         displacements_m.push(
@@ -206,8 +222,7 @@ pub fn impulse_test(twin: &LumpedTwin, sim: &SimParams, impulse: &Impulse) -> Re
     }
     Response {
         sample_rate_hz: sim.sample_rate_hz(),
-        channels,
-        data,
+        velocities,
         displacements_m,
         rotations_rad,
     }
@@ -221,7 +236,7 @@ mod tests {
             peaks::find_peaks,
             spectrum::{Window, spectra},
         },
-        twin::lumped::{Body, Spring, SpringKind},
+        twin::lumped::SpringKind,
     };
 
     /// One body on one force-based motor to the ground, in a tilted frame, every other axis
@@ -237,23 +252,24 @@ mod tests {
             com_m: Vector3::new(0.1, 0.2, 0.3),
             frame,
             principal_inertia_kg_m2: Vector3::new(0.02, 0.03, 0.05),
+            limb_span: None,
         };
         for axis in 0..3 {
             let mut linear = [AxisSpring::Locked; 3];
             linear[axis] = AxisSpring::Stiffness(k);
-            let twin = LumpedTwin {
-                bodies: vec![body.clone()],
-                springs: vec![Spring {
-                    kind: SpringKind::RJoint { limb: 0 },
-                    a: Side::Ground,
-                    b: 0,
-                    anchor_m: body.com_m,
-                    frame,
-                    linear,
-                    angular: [AxisSpring::Locked; 3],
-                }],
-                limb_first: [0; 3],
-                r_body: [0; 3],
+            let bodies = [body.clone()];
+            let springs = [Spring {
+                kind: SpringKind::RJoint { limb: 0 },
+                a: Side::Ground,
+                b: 0,
+                anchor_m: body.com_m,
+                frame,
+                linear,
+                angular: [AxisSpring::Locked; 3],
+            }];
+            let twin = World {
+                bodies: &bodies,
+                springs: &springs,
                 platform: 0,
             };
             let sim = SimParams {
@@ -266,15 +282,15 @@ mod tests {
             };
             let dir = frame.column(axis).into_owned();
             let r = impulse_test(
-                &twin,
+                twin,
                 &sim,
                 &Impulse {
                     linear_n_s: dir * 1e-3,
                     angular_n_m_s: Vector3::zeros(),
                 },
             );
-            let along: Vec<f64> = (0..r.data[0].len())
-                .map(|i| (0..3).map(|a| r.data[a][i] * dir[a]).sum())
+            let along: Vec<f64> = (0..r.samples())
+                .map(|i| (0..3).map(|a| r.velocities[(a, i)] * dir[a]).sum())
                 .collect();
             let s = spectra(&[along], r.sample_rate_hz, Window::Hann, 8);
             let mag: Vec<f64> = s.values[0].iter().map(|c| c.norm()).collect();

@@ -1,0 +1,226 @@
+//! Generic modal correlation: MAC matrices in a weighted inner product, subspaces of close modes
+//! compared by their principal angles, and the pairing of two mode sets that maximises the total
+//! MAC within a frequency window (Kuhn-Munkres, from the `pathfinding` crate).
+//!
+//! Plain numerics on shapes given as columns over one set of coordinates; what the coordinates
+//! are (platform motion, limb points, sensors) is the caller's business. Both the verdict and
+//! the twin's own convergence study use it.
+
+use std::ops::Range;
+
+use nalgebra::{DMatrix, DVector};
+use pathfinding::prelude::{Matrix, kuhn_munkres};
+
+/// The weighted inner product x^T W y (W symmetric positive semi-definite; `None`: identity).
+fn inner(w: Option<&DMatrix<f64>>, x: &DVector<f64>, y: &DVector<f64>) -> f64 {
+    match w {
+        Some(w) => x.dot(&(w * y)),
+        None => x.dot(y),
+    }
+}
+
+/// MAC of two real shapes in the inner product W: (x^T W y)^2 / ((x^T W x)(y^T W y)); 0 when
+/// either has no norm.
+pub fn mac(w: Option<&DMatrix<f64>>, x: &DVector<f64>, y: &DVector<f64>) -> f64 {
+    let (xx, yy) = (inner(w, x, x), inner(w, y, y));
+    if xx <= 0.0 || yy <= 0.0 {
+        return 0.0;
+    }
+    let xy = inner(w, x, y);
+    (xy * xy / (xx * yy)).clamp(0.0, 1.0)
+}
+
+/// The MAC matrix of the columns of `a` (rows of the result) against those of `b`.
+pub fn mac_matrix(w: Option<&DMatrix<f64>>, a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    let a_cols: Vec<DVector<f64>> = a.column_iter().map(|c| c.into_owned()).collect();
+    let b_cols: Vec<DVector<f64>> = b.column_iter().map(|c| c.into_owned()).collect();
+    DMatrix::from_fn(a_cols.len(), b_cols.len(), |i, j| {
+        mac(w, &a_cols[i], &b_cols[j])
+    })
+}
+
+/// The cross-orthogonality of the columns of `a` against those of `b`, each scaled to unit
+/// W-norm: C_ij = a_i^T W b_j / (|a_i|_W |b_j|_W). Its squares are the MAC values; its signs
+/// and its off-diagonal size say how orthogonal the paired sets are to each other.
+pub fn cross_orthogonality(
+    w: Option<&DMatrix<f64>>,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+) -> DMatrix<f64> {
+    let norm = |x: &DVector<f64>| inner(w, x, x).max(0.0).sqrt();
+    let a_cols: Vec<DVector<f64>> = a.column_iter().map(|c| c.into_owned()).collect();
+    let b_cols: Vec<DVector<f64>> = b.column_iter().map(|c| c.into_owned()).collect();
+    DMatrix::from_fn(a_cols.len(), b_cols.len(), |i, j| {
+        let d = norm(&a_cols[i]) * norm(&b_cols[j]);
+        if d > 0.0 {
+            inner(w, &a_cols[i], &b_cols[j]) / d
+        } else {
+            0.0
+        }
+    })
+}
+
+/// W-orthonormal basis of the span of `x`'s columns (modified Gram-Schmidt, twice); columns
+/// with no norm left are dropped.
+fn orthonormal(w: Option<&DMatrix<f64>>, x: &[DVector<f64>]) -> Vec<DVector<f64>> {
+    let mut basis: Vec<DVector<f64>> = Vec::with_capacity(x.len());
+    for v in x {
+        let scale = inner(w, v, v).max(0.0).sqrt();
+        let mut v = v.clone();
+        for _ in 0..2 {
+            for b in &basis {
+                let d = inner(w, b, &v);
+                v -= b * d;
+            }
+        }
+        let n = inner(w, &v, &v).max(0.0).sqrt();
+        if n > 1e-10 * scale && n > 0.0 {
+            basis.push(v / n);
+        }
+    }
+    basis
+}
+
+/// Cosines of the principal angles between the spans of `a` and `b` (W inner product),
+/// largest first: the singular values of Qa^T W Qb for W-orthonormal bases Qa, Qb. For two
+/// single shapes the one cosine squared is their MAC; for two pairs of close modes, the
+/// smallest cosine squared says how well one pair's plane matches the other's, whichever way
+/// each model happened to split it.
+pub fn principal_cosines(
+    w: Option<&DMatrix<f64>>,
+    a: &[DVector<f64>],
+    b: &[DVector<f64>],
+) -> Vec<f64> {
+    let qa = orthonormal(w, a);
+    let qb = orthonormal(w, b);
+    if qa.is_empty() || qb.is_empty() {
+        return vec![0.0; a.len().min(b.len())];
+    }
+    let c = DMatrix::from_fn(qa.len(), qb.len(), |i, j| inner(w, &qa[i], &qb[j]));
+    let mut s: Vec<f64> = c
+        .svd(false, false)
+        .singular_values
+        .iter()
+        .map(|v| v.clamp(0.0, 1.0))
+        .collect();
+    s.sort_by(|x, y| y.total_cmp(x));
+    // A basis that lost a column (dependent shapes) matches nothing in its place.
+    s.resize(a.len().min(b.len()), 0.0);
+    s
+}
+
+/// Consecutive runs of ascending `freqs_hz` whose neighbours lie within `gap` relative of each
+/// other (|f_k+1 / f_k - 1| <= gap): the close or degenerate groups, singletons included.
+pub fn clusters(freqs_hz: &[f64], gap: f64) -> Vec<Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for k in 1..=freqs_hz.len() {
+        if k == freqs_hz.len() || (freqs_hz[k] / freqs_hz[k - 1] - 1.0).abs() > gap {
+            out.push(start..k);
+            start = k;
+        }
+    }
+    out
+}
+
+/// The pairing of set `a` (rows) with set `b` (columns).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pairing {
+    /// For each mode of `a`, its partner in `b` (`None`: none within the frequency window).
+    pub partner: Vec<Option<usize>>,
+    /// The clusters of `a` (close modes, see [`clusters`]); within a cluster the partners are
+    /// given in ascending frequency.
+    pub clusters: Vec<Range<usize>>,
+}
+
+/// Scale of the integer weights handed to Kuhn-Munkres (it needs an ordered type): MAC values
+/// are kept to 1e-9, far below any difference that decides a pairing.
+const WEIGHT_SCALE: f64 = 1e9;
+
+/// Pair each mode of `a` with a distinct mode of `b` so that the sum of their MAC values is
+/// largest, counting only pairs whose frequencies lie within `window` relative of each other
+/// (|f_b / f_a - 1| <= window). Within each cluster of `a` (neighbours within `cluster_gap`),
+/// whose members' individual shapes are arbitrary mixtures, the partners found are reordered
+/// by ascending frequency.
+pub fn pair(
+    mac: &DMatrix<f64>,
+    freqs_a_hz: &[f64],
+    freqs_b_hz: &[f64],
+    window: f64,
+    cluster_gap: f64,
+) -> Pairing {
+    let (rows, cols) = mac.shape();
+    let admissible = |i: usize, j: usize| (freqs_b_hz[j] / freqs_a_hz[i] - 1.0).abs() <= window;
+    let mut partner = vec![None; rows];
+    if rows > 0 && cols > 0 {
+        // Kuhn-Munkres wants rows <= columns; pad with columns nobody wants.
+        let width = cols.max(rows);
+        let weights = Matrix::from_fn(rows, width, |(i, j)| {
+            if j < cols && admissible(i, j) {
+                (mac[(i, j)] * WEIGHT_SCALE).round() as i64 + 1
+            } else {
+                0
+            }
+        });
+        let (_, assignment) = kuhn_munkres(&weights);
+        for (i, &j) in assignment.iter().enumerate() {
+            if j < cols && admissible(i, j) {
+                partner[i] = Some(j);
+            }
+        }
+    }
+    let groups = clusters(freqs_a_hz, cluster_gap);
+    for g in &groups {
+        let mut found: Vec<usize> = g.clone().filter_map(|i| partner[i]).collect();
+        if found.len() == g.len() {
+            found.sort_by(|&x, &y| freqs_b_hz[x].total_cmp(&freqs_b_hz[y]));
+            for (i, j) in g.clone().zip(found) {
+                partner[i] = Some(j);
+            }
+        }
+    }
+    Pairing {
+        partner,
+        clusters: groups,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two modes that swap order between the lists pair by shape, not by position.
+    #[test]
+    fn crossing_modes_pair_by_shape() {
+        let a = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 1.0, 0.1, 0.1]);
+        let b = DMatrix::from_row_slice(3, 2, &[0.0, 1.0, 1.0, 0.0, 0.1, 0.1]);
+        let m = mac_matrix(None, &a, &b);
+        let p = pair(&m, &[10.0, 10.05], &[10.01, 10.04], 0.05, 1e-4);
+        assert_eq!(p.partner, vec![Some(1), Some(0)]);
+        // Outside the window nothing pairs.
+        let p = pair(&m, &[10.0, 10.05], &[20.0, 20.0], 0.05, 1e-4);
+        assert_eq!(p.partner, vec![None, None]);
+    }
+
+    /// A plane spanned two ways has principal cosines of 1; orthogonal planes of 0.
+    #[test]
+    fn principal_angles_of_a_rotated_basis() {
+        let e = |v: [f64; 4]| DVector::from_column_slice(&v);
+        let a = [e([1.0, 0.0, 0.0, 0.0]), e([0.0, 1.0, 0.0, 0.0])];
+        let (c, s) = (0.6f64, 0.8f64);
+        let b = [e([c, s, 0.0, 0.0]), e([-s, c, 0.0, 0.0])];
+        let cos = principal_cosines(None, &a, &b);
+        // 1e-12: a few rounding steps of Gram-Schmidt and the SVD on unit vectors.
+        assert!(cos.iter().all(|&x| (x - 1.0).abs() < 1e-12), "{cos:?}");
+        let b = [e([0.0, 0.0, 1.0, 0.0]), e([0.0, 0.0, 0.0, 1.0])];
+        assert!(principal_cosines(None, &a, &b).iter().all(|&x| x < 1e-12));
+    }
+
+    #[test]
+    fn clusters_group_close_neighbours() {
+        assert_eq!(
+            clusters(&[63.2, 63.2001, 94.0, 201.0, 205.0, 205.00001], 1e-3),
+            vec![0..2, 2..3, 3..4, 4..6]
+        );
+    }
+}
