@@ -26,7 +26,7 @@ pub enum ValidationError {
         "twin.dt_s is too large for the twin's stiffest spring, {}: its local frequency \
          {:.3e} rad/s needs omega h <= {} (h = dt / substeps); a step that would do is \
          dt_s = {:.3e} or less",
-        .0.spring, .0.omega_rad_s, twin::MAX_OMEGA_H, .0.dt_max_s
+        .0.spring, .0.omega_rad_s, .0.bound, .0.dt_max_s
     )]
     Step(StepTooLarge),
 }
@@ -52,7 +52,7 @@ const SAMPLES_PER_PERIOD: f64 = 10.0;
 
 /// Resolve the twin's settings: the scenario's where given, else derived from the twin.
 ///
-/// - dt: 90 % of the largest step the stiffest spring allows ([`twin::MAX_OMEGA_H`]).
+/// - dt: 90 % of the largest step the stiffest spring allows ([`twin::max_omega_h`]).
 /// - sample rate: at least [`SAMPLES_PER_PERIOD`] samples per period of the highest twin mode
 ///   compared, as a whole number of steps per sample.
 /// - duration: 20 periods of the twin's first mode, within 0.25 to 2 s, so that the FFT's
@@ -67,9 +67,8 @@ pub fn resolve_config(
     let stiffest = twin::stiffest_spring(twin);
     let omega = stiffest.1;
     let substeps = spec.substeps;
-    let dt_s = spec
-        .dt_s
-        .unwrap_or(0.9 * twin::MAX_OMEGA_H / omega * substeps as f64);
+    let bound = twin::max_omega_h(twin);
+    let dt_s = spec.dt_s.unwrap_or(0.9 * bound / omega * substeps as f64);
     let compared = scenario.tolerances.modes.min(twin_hz.len()).max(1);
     let f_top = twin_hz[compared - 1];
     let sample_every = match spec.sample_rate_hz {
@@ -88,7 +87,7 @@ pub fn resolve_config(
         solver_sweeps: spec.solver_sweeps,
         stiffness_damping_s: 2.0 * spec.damping_ratio / omega_1,
     };
-    twin::check_step(&stiffest, &sim).map_err(ValidationError::Step)?;
+    twin::check_step(&stiffest, &sim, bound).map_err(ValidationError::Step)?;
     Ok(TwinConfig {
         segments_per_limb: spec.segments_per_limb,
         sim,

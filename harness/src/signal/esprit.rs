@@ -6,9 +6,14 @@
 //! a Hankel matrix whose column space is spanned by the Vandermonde vectors of the z_j; its
 //! leading r left singular vectors U satisfy U_(lags 1..L) = U_(lags 0..L-1) Psi, and the
 //! eigenvalues of Psi are the z_j. Unlike the FFT, the resolution is not bound to 1 / T, and
-//! damping does not widen anything.
+//! damping does not widen anything. Each pole's amplitude follows from a least-squares fit of
+//! the samples on the poles' Vandermonde columns, so that a caller can tell a mode from the
+//! weak poles the model order leaves for what is not one.
 
-use nalgebra::{DMatrix, SVD};
+use nalgebra::{Complex, DMatrix, SVD};
+
+/// The smallest damping ratio a pole may report (see [`esprit`]).
+pub const MIN_DAMPING: f64 = -0.01;
 
 /// A mode found in a free decay.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,11 +22,16 @@ pub struct Pole {
     pub freq_hz: f64,
     /// Damping ratio -Re(s) / |s|.
     pub damping_ratio: f64,
+    /// Its amplitude: the root sum of squares over the channels of the fitted complex amplitude
+    /// at the first sample, channels scaled to unit RMS.
+    pub amplitude: f64,
 }
 
 /// ESPRIT with `lags` block rows and model order `order` (2 per mode, complex pairs), on the
 /// channels sampled at `sample_rate_hz`. Poles with positive frequency below Nyquist and
-/// damping ratio in [0, 0.5), ascending in frequency.
+/// damping ratio in [-0.01, 0.5), ascending in frequency. The slightly negative ratios are kept:
+/// the free decay of a nearly undamped mode (rapier's numerical damping is of order 1e-6 at the
+/// lowest modes) can come out growing by rounding, and is still that mode.
 pub fn esprit(channels: &[Vec<f64>], sample_rate_hz: f64, lags: usize, order: usize) -> Vec<Pole> {
     let c = channels.len();
     let n = channels.first().map_or(0, Vec::len);
@@ -50,18 +60,33 @@ pub fn esprit(channels: &[Vec<f64>], sample_rate_hz: f64, lags: usize, order: us
         return Vec::new();
     };
     let dt = 1.0 / sample_rate_hz;
-    let mut poles: Vec<Pole> = psi
-        .complex_eigenvalues()
+    let z = psi.complex_eigenvalues();
+    // Amplitudes: least squares of every channel on the Vandermonde columns z_j^k.
+    let vandermonde = DMatrix::<Complex<f64>>::from_fn(n, z.len(), |k, j| z[j].powi(k as i32));
+    let amplitudes: Vec<f64> = match vandermonde.clone().svd(true, true).solve(
+        &DMatrix::<Complex<f64>>::from_fn(n, c, |k, ch| Complex::new(scaled[ch][k], 0.0)),
+        1e-12,
+    ) {
+        Ok(a) => (0..z.len())
+            .map(|j| a.row(j).iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt())
+            .collect(),
+        Err(_) => vec![0.0; z.len()],
+    };
+    let mut poles: Vec<Pole> = z
         .iter()
-        .filter(|z| z.im > 0.0 && z.norm() > 0.0)
-        .map(|z| {
+        .zip(&amplitudes)
+        .filter(|(z, _)| z.im > 0.0 && z.norm() > 0.0)
+        .map(|(z, &amplitude)| {
             let s = z.ln() / dt;
             Pole {
                 freq_hz: s.norm() / (2.0 * std::f64::consts::PI),
                 damping_ratio: -s.re / s.norm(),
+                amplitude,
             }
         })
-        .filter(|p| p.freq_hz < 0.5 * sample_rate_hz && (0.0..0.5).contains(&p.damping_ratio))
+        .filter(|p| {
+            p.freq_hz < 0.5 * sample_rate_hz && (MIN_DAMPING..0.5).contains(&p.damping_ratio)
+        })
         .collect();
     poles.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
     poles

@@ -80,11 +80,33 @@ pub struct TwinConfig {
 }
 
 /// Largest `omega_s h` the twin accepts for its stiffest spring, where omega_s is the spring's
-/// local frequency on the two bodies it joins and h = dt / substeps. Rapier solves the springs
-/// implicitly but by Gauss-Seidel sweeps: measured on the prototype at home, omega_s h = 1.4
-/// (h = 6.25 us, 2 sweeps) kept the first modes within 0.03 to 0.15 % of the twin's own
-/// eigenfrequencies, 2.75 gave -0.38 %, 5.5 gave -29 %.
+/// local frequency on the two bodies it joins and h = dt / substeps, when the beam's shear axes
+/// are locked (Euler-Bernoulli). Rapier solves the springs implicitly but by Gauss-Seidel
+/// sweeps: measured on the prototype at home (2 sweeps), omega_s h = 1.35 rang 0.01 to 0.04 %
+/// below the twin's own eigenfrequencies, 2.75 gave -0.38 %, 5.5 gave -29 %.
 pub const MAX_OMEGA_H: f64 = 1.5;
+
+/// The same bound when the beam's shear axes are springs (Timoshenko): the error rises much
+/// more steeply with the substep. Measured on the prototype with the Timoshenko option at home
+/// (2 sweeps), first six modes: omega_s h = 0.47: under 0.002 %; 0.70: under 0.004 %; 0.94:
+/// up to -0.021 %; 1.17: up to -0.12 %; 1.35: -0.29 %.
+pub const MAX_OMEGA_H_SHEAR_SPRINGS: f64 = 0.75;
+
+/// The `omega_s h` bound for `twin`: [`MAX_OMEGA_H_SHEAR_SPRINGS`] when any beam spring has a
+/// shear axis that is a spring, else [`MAX_OMEGA_H`].
+pub fn max_omega_h(twin: &LumpedTwin) -> f64 {
+    let shear_springs = twin.springs.iter().any(|s| {
+        matches!(s.kind, lumped::SpringKind::Beam { .. })
+            && s.linear[..2]
+                .iter()
+                .any(|a| matches!(a, AxisSpring::Stiffness(_)))
+    });
+    if shear_springs {
+        MAX_OMEGA_H_SHEAR_SPRINGS
+    } else {
+        MAX_OMEGA_H
+    }
+}
 
 /// A spring axis too stiff for the time step.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,6 +117,8 @@ pub struct StepTooLarge {
     pub omega_rad_s: f64,
     /// The largest dt (s) that would do with the configured substeps.
     pub dt_max_s: f64,
+    /// The `omega_s h` bound that applies.
+    pub bound: f64,
 }
 
 /// The stiffest spring axis of `twin` and its local angular frequency, rad/s: for each axis,
@@ -132,16 +156,21 @@ pub fn stiffest_spring(twin: &LumpedTwin) -> (String, f64) {
     worst
 }
 
-/// Check the time step against [`MAX_OMEGA_H`] for the twin's stiffest spring (as
+/// Check the time step against `bound` ([`max_omega_h`]) for the twin's stiffest spring (as
 /// [`stiffest_spring`] gives it: its name and local angular frequency, rad/s).
-pub fn check_step(stiffest: &(String, f64), sim: &SimParams) -> Result<(), StepTooLarge> {
+pub fn check_step(
+    stiffest: &(String, f64),
+    sim: &SimParams,
+    bound: f64,
+) -> Result<(), StepTooLarge> {
     let (spring, omega) = (&stiffest.0, stiffest.1);
     let h = sim.dt_s / sim.substeps as f64;
-    if omega * h > MAX_OMEGA_H {
+    if omega * h > bound {
         return Err(StepTooLarge {
             spring: spring.clone(),
             omega_rad_s: omega,
-            dt_max_s: MAX_OMEGA_H / omega * sim.substeps as f64,
+            dt_max_s: bound / omega * sim.substeps as f64,
+            bound,
         });
     }
     Ok(())
