@@ -195,3 +195,61 @@ fn a_shape_error_with_the_right_frequencies_fails() {
         describe(&verdict)
     );
 }
+
+/// Modes that swap order between the two models' lists still pair by shape. At the home pose
+/// the machine is three-fold symmetric: its axial mode (mode 4, the platform moving along z)
+/// and its pair of limb modes (5 and 6) belong to different symmetry classes and do not
+/// couple, so they cross freely as the R joints' k_r1x changes (the axial mode does not depend
+/// on it). The twin at N = 10 lifts the axial mode by 0.102 % and the pair by 0.081 %: with the
+/// pair set 0.01 % above the axial mode in the FE model (k_r1x scaled by about 0.77), the
+/// twin's list has the pair below it. Paired by position, FE mode 4 would meet a limb mode.
+#[test]
+fn modes_that_swap_order_between_the_two_lists_pair_by_shape() {
+    let mut s = scenario_file("a3-prototype.toml");
+    let pose = s.home_pose();
+    let base = s.params;
+    // The FE model's (axial, lower of the pair) frequencies at a k_r1x scale.
+    let split = |lambda: f64| {
+        let mut p = base;
+        p.r_joint.translational_n_per_m.x *= lambda;
+        let fe = analyze(&p, &pose.to_pose(), &ModalParams { modes: 6 }).unwrap();
+        let z = fe.assembly.dofs.platform() + 2;
+        let axial = (3..6)
+            .max_by(|&a, &b| {
+                fe.modes.shapes[(z, a)]
+                    .abs()
+                    .total_cmp(&fe.modes.shapes[(z, b)].abs())
+            })
+            .unwrap();
+        let pair_low = (3..6)
+            .filter(|&j| j != axial)
+            .map(|j| fe.modes.frequencies_hz[j])
+            .fold(f64::INFINITY, f64::min);
+        (pair_low / fe.modes.frequencies_hz[axial] - 1.0, axial)
+    };
+    // Bisection on the split: negative at 0.7 (the pair below), positive at 1.
+    let (mut lo, mut hi) = (0.7, 1.0);
+    assert!(split(lo).0 < 0.0 && split(hi).0 > 0.0);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if split(mid).0 < 1e-4 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let (gap, axial) = split(hi);
+    assert!((gap - 1e-4).abs() < 1e-6 && axial == 3, "{gap} {axial}");
+    s.params.r_joint.translational_n_per_m.x *= hi;
+    let v = validate_eigen(&s, &pose).unwrap();
+    // The twin lists the axial mode above the pair: the order swapped.
+    let twin_hz = &v.convergence.levels[0].frequencies_hz;
+    let m4 = &v.verdict.modes[3];
+    assert_eq!(m4.twin_mode, Some(6), "{}", describe(&v.verdict));
+    assert!(twin_hz[5] > twin_hz[4] && twin_hz[4] > twin_hz[3]);
+    // By position the axial mode would meet a limb mode.
+    assert!(v.verdict.shapes.mac_matrix[3][3] < 0.01);
+    assert_eq!(v.verdict.modes[4].twin_mode, Some(4));
+    assert_eq!(v.verdict.modes[5].twin_mode, Some(5));
+    assert_agrees(&s, &pose, &v);
+}

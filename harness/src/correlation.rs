@@ -128,10 +128,18 @@ pub fn clusters(freqs_hz: &[f64], gap: f64) -> Vec<Range<usize>> {
 pub struct Pairing {
     /// For each mode of `a`, its partner in `b` (`None`: none within the frequency window).
     pub partner: Vec<Option<usize>>,
-    /// The clusters of `a` (close modes, see [`clusters`]); within a cluster the partners are
-    /// given in ascending frequency.
+    /// The clusters of `a` (close modes, see [`clusters`]).
     pub clusters: Vec<Range<usize>>,
 }
+
+/// A pair inside a cluster is told apart by its shape when its MAC is at least this and its
+/// MAC with every other partner in the cluster at most [`UNAMBIGUOUS_MAC_OTHER`]: two modes of
+/// different symmetry that cross (MAC near 1 on the diagonal, near 0 off it). Members that are
+/// not (the mixed shapes of a degenerate pair) are paired in ascending frequency among
+/// themselves.
+pub const UNAMBIGUOUS_MAC: f64 = 0.9;
+/// See [`UNAMBIGUOUS_MAC`].
+pub const UNAMBIGUOUS_MAC_OTHER: f64 = 0.1;
 
 /// Scale of the integer weights handed to Kuhn-Munkres (it needs an ordered type): MAC values
 /// are kept to 1e-9, far below any difference that decides a pairing.
@@ -140,8 +148,9 @@ const WEIGHT_SCALE: f64 = 1e9;
 /// Pair each mode of `a` with a distinct mode of `b` so that the sum of their MAC values is
 /// largest, counting only pairs whose frequencies lie within `window` relative of each other
 /// (|f_b / f_a - 1| <= window). Within each cluster of `a` (neighbours within `cluster_gap`),
-/// whose members' individual shapes are arbitrary mixtures, the partners found are reordered
-/// by ascending frequency.
+/// the members whose shapes do not tell them apart (see [`UNAMBIGUOUS_MAC`]) take their
+/// partners in ascending frequency: a degenerate pair's individual shapes are arbitrary
+/// mixtures, its frequencies are not.
 pub fn pair(
     mac: &DMatrix<f64>,
     freqs_a_hz: &[f64],
@@ -171,12 +180,21 @@ pub fn pair(
     }
     let groups = clusters(freqs_a_hz, cluster_gap);
     for g in &groups {
-        let mut found: Vec<usize> = g.clone().filter_map(|i| partner[i]).collect();
-        if found.len() == g.len() {
-            found.sort_by(|&x, &y| freqs_b_hz[x].total_cmp(&freqs_b_hz[y]));
-            for (i, j) in g.clone().zip(found) {
-                partner[i] = Some(j);
-            }
+        if g.clone().any(|i| partner[i].is_none()) {
+            continue;
+        }
+        let clear = |i: usize| {
+            let p = partner[i].expect("checked above");
+            mac[(i, p)] >= UNAMBIGUOUS_MAC
+                && g.clone()
+                    .filter(|&k| k != i)
+                    .all(|k| mac[(i, partner[k].expect("checked above"))] <= UNAMBIGUOUS_MAC_OTHER)
+        };
+        let unclear: Vec<usize> = g.clone().filter(|&i| !clear(i)).collect();
+        let mut found: Vec<usize> = unclear.iter().filter_map(|&i| partner[i]).collect();
+        found.sort_by(|&x, &y| freqs_b_hz[x].total_cmp(&freqs_b_hz[y]));
+        for (&i, j) in unclear.iter().zip(found) {
+            partner[i] = Some(j);
         }
     }
     Pairing {
@@ -214,6 +232,26 @@ mod tests {
         assert!(cos.iter().all(|&x| (x - 1.0).abs() < 1e-12), "{cos:?}");
         let b = [e([0.0, 0.0, 1.0, 0.0]), e([0.0, 0.0, 0.0, 1.0])];
         assert!(principal_cosines(None, &a, &b).iter().all(|&x| x < 1e-12));
+    }
+
+    /// In a cluster, a mode told apart by its shape keeps its partner across a crossing, while
+    /// a degenerate pair with mixed shapes pairs in frequency order.
+    #[test]
+    fn a_cluster_keeps_clear_pairs_and_orders_mixed_ones() {
+        // a: modes 0 (A), 1 and 2 (a mixed degenerate pair). b: the pair first, then A.
+        let r = 0.5f64.sqrt();
+        let a = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+        let b = DMatrix::from_row_slice(3, 3, &[0.0, 0.0, 1.0, r, r, 0.0, -r, r, 0.0]);
+        let m = mac_matrix(None, &a, &b);
+        let p = pair(
+            &m,
+            &[100.0, 100.01, 100.02],
+            &[100.03, 100.04, 100.05],
+            0.05,
+            0.01,
+        );
+        assert_eq!(p.clusters, vec![0..3]);
+        assert_eq!(p.partner, vec![Some(2), Some(0), Some(1)]);
     }
 
     #[test]
