@@ -20,8 +20,8 @@
 
 use covalid_model::{A3Params, Analysis, platform::platform_mass};
 use nalgebra::{DMatrix, DVector};
-use serde::Serialize;
 
+pub use crate::report::verdict::{Check, ModeComparison, Rule, ShapeCorrelation, Verdict};
 use crate::{
     correlation,
     signal::{
@@ -83,69 +83,6 @@ const ESPRIT_MIN_AMPLITUDE: f64 = 0.1;
 
 /// Points on each limb the shapes are compared at: arc lengths k L / 8 (k = 0..8) and B_i.
 const LIMB_POINTS: usize = 9;
-
-/// One FE mode against the twin.
-#[derive(Debug, Clone, Serialize)]
-pub struct ModeComparison {
-    /// 1-based.
-    pub mode: usize,
-    pub fe_hz: f64,
-    /// The twin mode paired with it (1-based, in the twin's ascending list at N segments).
-    pub twin_mode: Option<usize>,
-    /// The FE modes judged together with this one (1-based, first and last).
-    pub group: [usize; 2],
-    /// The paired twin mode's eigenfrequency at N segments.
-    pub twin_eigen_hz: Option<f64>,
-    /// ... at N, 2N and 4N segments.
-    pub twin_levels_hz: Option<[f64; 3]>,
-    /// Extrapolated to N -> infinity (Richardson), with its error estimate and the observed
-    /// order of convergence.
-    pub twin_extrapolated_hz: Option<f64>,
-    pub twin_extrapolation_error_hz: Option<f64>,
-    pub twin_observed_order: Option<f64>,
-    /// The twin's spectral peak (FFT of its modal coordinate; None: no peak in the window).
-    pub twin_fft_hz: Option<f64>,
-    /// The ESPRIT pole of its modal coordinate nearest the twin eigenfrequency.
-    pub twin_esprit_hz: Option<f64>,
-    pub twin_esprit_damping_ratio: Option<f64>,
-    /// (twin extrapolated - FE) / FE, percent: the verdict's eigen gap.
-    pub eigen_gap_pct: Option<f64>,
-    /// (twin at N - FE) / FE, percent: the lumping bias, for reference.
-    pub discretisation_gap_pct: Option<f64>,
-    /// |extrapolation error estimate| / FE, percent.
-    pub extrapolation_error_pct: Option<f64>,
-    /// (twin FFT - twin eigen) / twin eigen, percent.
-    pub fft_gap_pct: Option<f64>,
-    /// (twin ESPRIT - twin eigen) / twin eigen, percent.
-    pub esprit_gap_pct: Option<f64>,
-    /// The paired MAC (smallest squared principal cosine of the group's subspaces).
-    pub mac: f64,
-    pub pass: bool,
-    /// Why it failed, if it did.
-    pub failures: Vec<String>,
-}
-
-/// How the two mode sets relate as a whole.
-#[derive(Debug, Clone, Serialize)]
-pub struct ShapeCorrelation {
-    /// MAC of each compared FE mode (rows) against every twin mode solved (columns).
-    pub mac_matrix: Vec<Vec<f64>>,
-    /// The largest MAC of an FE mode against the partner of another FE mode outside its group.
-    pub largest_off_diagonal_mac: f64,
-    /// The cross-orthogonality of the FE modes against their partners (both at unit
-    /// mass-weighted norm): the smallest |diagonal| of the single modes, and the largest
-    /// |entry| between modes of different groups.
-    pub cross_orthogonality_min_diagonal: f64,
-    pub cross_orthogonality_max_off_diagonal: f64,
-}
-
-/// The whole comparison at one pose.
-#[derive(Debug, Clone, Serialize)]
-pub struct Verdict {
-    pub modes: Vec<ModeComparison>,
-    pub shapes: ShapeCorrelation,
-    pub pass: bool,
-}
 
 /// The coordinates both models have, and their mass weighting.
 #[derive(Debug, Clone)]
@@ -289,7 +226,7 @@ pub fn compare(params: &A3Params, fe: &Analysis, twin: &TwinResult, tol: &Tolera
         fe,
         &twin.twin,
         &twin.convergence,
-        Some(&twin.time),
+        twin.time.as_ref(),
         tol,
     )
 }
@@ -356,57 +293,76 @@ pub fn compare_with(
             let extrapolation_error_pct = track.map(|t| 100.0 * t.error_estimate_hz / f);
             let fft_gap_pct = fft.zip(twin_eigen_hz).map(|(a, b)| pct(a, b));
             let esprit_gap_pct = pole.zip(twin_eigen_hz).map(|((a, _), b)| pct(a, b));
-            let mut failures = Vec::new();
-            if partner.is_none() {
-                failures.push(format!(
-                    "no twin mode within {} % pairs with it",
-                    100.0 * PAIRING_WINDOW
+            let j = i + 1;
+            let unpaired = format!(
+                "no twin mode within {} % pairs with FE mode {j}",
+                100.0 * PAIRING_WINDOW
+            );
+            let unfollowed = if partner.is_none() {
+                unpaired.clone()
+            } else {
+                "the twin mode could not be followed to 4N segments".to_string()
+            };
+            let levels = &convergence.segments;
+            let mut checks = vec![
+                Check::relative(
+                    format!("f{j}: FE vs the twin at convergence"),
+                    &format!(
+                        "twin extrapolated from N = {}, {}, {}",
+                        levels[0], levels[1], levels[2]
+                    ),
+                    track.map(|t| t.extrapolated_hz),
+                    Some(f),
+                    tol.eigen_vs_fe_pct,
+                    &unfollowed,
+                ),
+                Check::bound(
+                    format!("f{j}: the twin's extrapolation error estimate, %"),
+                    "|R2 - R1| of Richardson's extrapolation",
+                    extrapolation_error_pct,
+                    Rule::AtMost,
+                    0.5 * tol.eigen_vs_fe_pct,
+                    &unfollowed,
+                ),
+            ];
+            if time.is_some() {
+                let source = format!("twin eigen (N = {})", levels[0]);
+                let none = |what: &str| {
+                    if partner.is_none() {
+                        unpaired.clone()
+                    } else {
+                        format!(
+                            "no {what} within {} % of the twin eigenfrequency",
+                            100.0 * PAIRING_WINDOW
+                        )
+                    }
+                };
+                checks.push(Check::relative(
+                    format!("f{j}: twin FFT vs twin eigen"),
+                    &source,
+                    twin_eigen_hz,
+                    fft,
+                    tol.fft_vs_eigen_pct,
+                    &none("spectral peak"),
                 ));
-            } else if track.is_none() {
-                failures.push("the twin mode could not be followed to 4N segments".into());
-            }
-            if let Some(g) = eigen_gap_pct.filter(|g| g.abs() > tol.eigen_vs_fe_pct) {
-                failures.push(format!(
-                    "twin extrapolated {g:+.4} % from FE (tolerance {} %)",
-                    tol.eigen_vs_fe_pct
+                checks.push(Check::relative(
+                    format!("f{j}: twin ESPRIT vs twin eigen"),
+                    &source,
+                    twin_eigen_hz,
+                    pole.map(|p| p.0),
+                    tol.esprit_vs_eigen_pct,
+                    &none("ESPRIT pole"),
                 ));
             }
-            if let Some(e) = extrapolation_error_pct.filter(|e| *e > 0.5 * tol.eigen_vs_fe_pct) {
-                failures.push(format!(
-                    "the twin's extrapolation error estimate {e:.4} % exceeds half the eigen \
-                     tolerance"
-                ));
-            }
-            if partner.is_some() && time.is_some() {
-                match fft_gap_pct {
-                    None => failures.push(format!(
-                        "no spectral peak within {} % of the twin eigenfrequency",
-                        100.0 * PAIRING_WINDOW
-                    )),
-                    Some(g) if g.abs() > tol.fft_vs_eigen_pct => failures.push(format!(
-                        "twin FFT {g:+.4} % from twin eigen (tolerance {} %)",
-                        tol.fft_vs_eigen_pct
-                    )),
-                    Some(_) => {}
-                }
-                match esprit_gap_pct {
-                    None => failures.push(format!(
-                        "no ESPRIT pole within {} % of the twin eigenfrequency",
-                        100.0 * PAIRING_WINDOW
-                    )),
-                    Some(g) if g.abs() > tol.esprit_vs_eigen_pct => failures.push(format!(
-                        "twin ESPRIT {g:+.4} % from twin eigen (tolerance {} %)",
-                        tol.esprit_vs_eigen_pct
-                    )),
-                    Some(_) => {}
-                }
-            }
-            if paired_mac[i] < tol.mac_min {
-                failures.push(format!(
-                    "paired MAC {:.4} below {}",
-                    paired_mac[i], tol.mac_min
-                ));
-            }
+            checks.push(Check::bound(
+                format!("MAC mode {j}: FE vs twin"),
+                "1 (identical shapes); close groups as subspaces",
+                partner.map(|_| paired_mac[i]),
+                Rule::AtLeast,
+                tol.mac_min,
+                &unpaired,
+            ));
+            let failures: Vec<String> = checks.iter().filter_map(|c| c.message.clone()).collect();
             ModeComparison {
                 mode: i + 1,
                 fe_hz: f,
@@ -427,6 +383,7 @@ pub fn compare_with(
                 esprit_gap_pct,
                 mac: paired_mac[i],
                 pass: failures.is_empty(),
+                checks,
                 failures,
             }
         })

@@ -38,8 +38,9 @@ pub struct PoseValidation {
     pub pose: PoseSpec,
     /// The FE model's solution.
     pub fe: Analysis,
-    /// The twin's settings as used.
-    pub config: TwinConfig,
+    /// The twin's settings as used (`None`: no impulse test, `[validation] time_domain =
+    /// false`).
+    pub config: Option<TwinConfig>,
     /// The twin's results.
     pub twin: TwinResult,
     /// The comparison.
@@ -176,8 +177,20 @@ pub fn validate_pose(
     let params = &scenario.params;
     let fe = fe_modes(scenario, pose)?;
     let (lumped, convergence) = twin_modes(scenario, pose)?;
-    let config = resolve_config(scenario, &convergence.levels[0].frequencies_hz, &lumped)?;
-    let twin = twin::run(lumped, convergence, &config, params.geometry.rp_m);
+    let (config, twin) = if scenario.time_domain {
+        let config = resolve_config(scenario, &convergence.levels[0].frequencies_hz, &lumped)?;
+        let twin = twin::run(lumped, convergence, &config, params.geometry.rp_m);
+        (Some(config), twin)
+    } else {
+        (
+            None,
+            TwinResult {
+                twin: lumped,
+                convergence,
+                time: None,
+            },
+        )
+    };
     let verdict = compare::compare(params, &fe, &twin, &scenario.tolerances);
     Ok(PoseValidation {
         pose: *pose,

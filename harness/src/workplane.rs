@@ -3,12 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
+pub use crate::report::map::{MapPointReport, MapPose, MapReport, ModeExtremes};
 use covalid_model::{
     A3Params, ModelError,
     structured::KrylovParams,
     workplane::{self, Extremes, Grid, GridPoint},
 };
-use serde::Serialize;
 
 use crate::figures::{MapFigure, MapFigurePoint};
 
@@ -129,19 +129,6 @@ pub fn work_plane_f1min(
     Ok((e.min.0, MapPose::of(&points[e.min.1])))
 }
 
-/// A pose of the map, in the units of scenario files and plots.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct MapPose {
-    /// Precession psi, deg.
-    pub psi_deg: f64,
-    /// Tilt theta, deg.
-    pub theta_deg: f64,
-    /// theta cos psi, deg.
-    pub theta_x_deg: f64,
-    /// theta sin psi, deg.
-    pub theta_y_deg: f64,
-}
-
 impl MapPose {
     fn of(p: &GridPoint) -> Self {
         Self {
@@ -151,21 +138,6 @@ impl MapPose {
             theta_y_deg: p.theta_y_rad.to_degrees(),
         }
     }
-}
-
-/// One mode's extremes over the map, as reported.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ModeExtremes {
-    /// Mode number, 1-based.
-    pub mode: usize,
-    /// Smallest frequency, Hz.
-    pub min_hz: f64,
-    /// Where.
-    pub min_at: MapPose,
-    /// Largest frequency, Hz.
-    pub max_hz: f64,
-    /// Where.
-    pub max_at: MapPose,
 }
 
 impl WorkPlaneMap {
@@ -223,6 +195,7 @@ impl WorkPlaneMap {
     /// The JSON document of `covalid map --json` (and `map.json`).
     pub fn report(&self, scenario: &str, elements_per_limb: usize) -> MapReport {
         MapReport {
+            schema_version: crate::report::SCHEMA_VERSION,
             scenario: scenario.to_string(),
             z_mm: self.spec.grid.z_m * 1e3,
             theta_max_deg: self.spec.grid.theta_max_rad.to_degrees(),
@@ -277,45 +250,6 @@ impl WorkPlaneMap {
         w.flush()?;
         Ok(())
     }
-}
-
-/// `covalid map --json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct MapReport {
-    /// Scenario name.
-    pub scenario: String,
-    /// Plane height, mm.
-    pub z_mm: f64,
-    /// Largest tilt, deg.
-    pub theta_max_deg: f64,
-    /// Points per side of the grid.
-    pub grid: usize,
-    /// Modes per pose.
-    pub modes: usize,
-    /// n.
-    pub elements_per_limb: usize,
-    /// Poses marked unreachable.
-    pub unreachable_count: usize,
-    /// Whether those are left out of `extremes`.
-    pub exclude_unreachable: bool,
-    /// Per mode, minimum and maximum and where.
-    pub extremes: Vec<ModeExtremes>,
-    /// Every disc point.
-    pub points: Vec<MapPointReport>,
-}
-
-/// One point of [`MapReport`].
-#[derive(Debug, Clone, Serialize)]
-pub struct MapPointReport {
-    /// Where.
-    #[serde(flatten)]
-    pub pose: MapPose,
-    /// The lowest frequencies, Hz.
-    pub frequencies_hz: Vec<f64>,
-    /// Not marked.
-    pub reachable: bool,
-    /// Why it is marked.
-    pub marks: Vec<String>,
 }
 
 /// Open `path` for writing: a new file, or, with `force`, replacing one. The folder's files

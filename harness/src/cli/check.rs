@@ -1,21 +1,77 @@
-//! `covalid check [DIR]`: every scenario under a folder, at every pose it lists, with one line
-//! per pose and a summary. Exit 0 when all agree, 1 when one disagrees, 2 when a scenario or
-//! the folder is bad input (the others still run).
+//! `covalid check [DIR]`: the verification table of every scenario under a folder, at every
+//! pose it lists: the twin's rows (other-code), the scenario's analytical and external
+//! references, and its golden values (non-regression). Poses run in parallel, with a progress
+//! bar on a terminal. Exit 0 when every row passes (known deviations included), 1 when one
+//! fails, 2 when a scenario or pose is bad input (the others still run).
 
 use super::out;
-use std::{path::PathBuf, process::ExitCode};
+use std::{
+    path::{Path, PathBuf},
+    process::ExitCode,
+    time::{Duration, Instant},
+};
 
-use super::{EXIT_BAD_INPUT, EXIT_DISAGREEMENT, Failure, run::failure};
-use crate::{scenario, validation::validate_pose};
+use anyhow::Context;
+use rayon::prelude::*;
+
+use super::{
+    EXIT_BAD_INPUT, EXIT_DISAGREEMENT, Failure,
+    map::{pool, progress_bar},
+    run::failure,
+};
+use crate::{
+    golden::{self, Golden},
+    report::{
+        SCHEMA_VERSION,
+        check::{CheckReport, ReferenceType, Row, ScenarioOutcome, Status, Summary},
+        verdict::Rule,
+    },
+    scenario::{self, PoseSpec, Quantity, Scenario},
+    validation::{PoseValidation, ValidationError, validate_pose},
+    verification::{self, ReferenceValue},
+};
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct CheckArgs {
-    /// Folder of scenario TOML files.
+    /// Folder of scenario TOML files (their golden values under DIR/golden/).
     #[arg(default_value = "scenarios")]
     pub dir: PathBuf,
+    /// Print the table as one JSON object instead.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the table as JUnit XML to FILE (one test case per row), for CI servers.
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// Rewrite the golden values (DIR/golden/*.json) with this run's, printing what moved.
+    #[arg(long)]
+    pub bless: bool,
+    /// Let --junit replace a file that exists.
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads (default: one a core).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub threads: Option<u32>,
+}
+
+/// A unit of work.
+enum Job {
+    Pose(usize, PoseSpec),
+    Reference(usize, usize),
+}
+
+enum Done {
+    Pose(Result<PoseValidation, ValidationError>, Duration),
+    Reference(Result<ReferenceValue, String>, Duration),
+}
+
+struct Loaded {
+    file: PathBuf,
+    scenario: Result<Scenario, String>,
+    golden: Result<Option<Golden>, String>,
 }
 
 pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
+    let start = Instant::now();
     let entries = std::fs::read_dir(&args.dir).map_err(|e| {
         Failure::input(anyhow::anyhow!(
             "DIR = {}: cannot be read as a folder: {e}",
@@ -24,7 +80,7 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
     })?;
     let mut files: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml") && p.is_file())
         .collect();
     files.sort();
     if files.is_empty() {
@@ -33,59 +89,464 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
             args.dir.display()
         )));
     }
-    let (mut agree, mut disagree, mut bad) = (0, 0, 0);
-    for file in &files {
-        let scenario = match scenario::load_file(file) {
+    if let Some(path) = &args.junit {
+        check_output(path, args.force)?;
+    }
+    let loaded: Vec<Loaded> = files
+        .iter()
+        .map(|f| Loaded {
+            file: f.clone(),
+            scenario: scenario::load_file(f).map_err(|e| e.to_string()),
+            golden: golden::load(&golden::path_for(f)),
+        })
+        .collect();
+    let jobs: Vec<Job> = loaded
+        .iter()
+        .enumerate()
+        .filter_map(|(i, l)| l.scenario.as_ref().ok().map(|s| (i, s)))
+        .flat_map(|(i, s)| {
+            s.poses
+                .iter()
+                .map(move |p| Job::Pose(i, *p))
+                .chain((0..s.references.len()).map(move |r| Job::Reference(i, r)))
+        })
+        .collect();
+    let pool = pool(args.threads)?;
+    let bar = progress_bar(jobs.len() as u64, "poses and references");
+    let done: Vec<Done> = pool.install(|| {
+        jobs.par_iter()
+            .map(|job| {
+                let t = Instant::now();
+                let out = match job {
+                    Job::Pose(i, pose) => {
+                        let s = loaded[*i]
+                            .scenario
+                            .as_ref()
+                            .expect("jobs of loaded scenarios");
+                        Done::Pose(validate_pose(s, pose), t.elapsed())
+                    }
+                    Job::Reference(i, r) => {
+                        let s = loaded[*i]
+                            .scenario
+                            .as_ref()
+                            .expect("jobs of loaded scenarios");
+                        Done::Reference(
+                            verification::reference_value(s, *r, &s.references[*r]),
+                            t.elapsed(),
+                        )
+                    }
+                };
+                bar.inc(1);
+                out
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+
+    let mut outcomes = Vec::with_capacity(loaded.len());
+    let mut bless_lines = Vec::new();
+    let mut results = jobs.iter().zip(done);
+    for (i, l) in loaded.iter().enumerate() {
+        let file = l.file.display().to_string();
+        let s = match &l.scenario {
             Ok(s) => s,
             Err(e) => {
-                eprintln!("error: {e}");
-                bad += 1;
+                outcomes.push(ScenarioOutcome {
+                    file,
+                    scenario: None,
+                    error: Some(e.clone()),
+                    rows: Vec::new(),
+                    seconds: 0.0,
+                });
                 continue;
             }
         };
-        for pose in &scenario.poses {
-            let label = format!(
-                "{} at psi {} deg, theta {} deg, z {} mm",
-                scenario.name, pose.psi_deg, pose.theta_deg, pose.z_mm
-            );
-            match validate_pose(&scenario, pose) {
-                Ok(v) => {
-                    let worst = |f: fn(&crate::compare::ModeComparison) -> f64| {
-                        v.verdict.modes.iter().map(f).fold(0.0, f64::max)
-                    };
-                    out!(
-                        "{:<12} {label}: max |inf-FE| {:.4} %, max |FFT-N| {:.4} %, max |ESPRIT-N| {:.4} %, min MAC {:.4}",
-                        if v.verdict.pass { "agree" } else { "DISAGREE" },
-                        worst(|m| m.eigen_gap_pct.map_or(f64::INFINITY, f64::abs)),
-                        worst(|m| m.fft_gap_pct.map_or(f64::INFINITY, f64::abs)),
-                        worst(|m| m.esprit_gap_pct.map_or(f64::INFINITY, f64::abs)),
-                        v.verdict.modes.iter().map(|m| m.mac).fold(1.0, f64::min),
-                    );
-                    if v.verdict.pass {
-                        agree += 1;
-                    } else {
-                        disagree += 1;
-                    }
+        let mut poses: Vec<(PoseSpec, Result<PoseValidation, ValidationError>)> = Vec::new();
+        let mut references: Vec<Result<ReferenceValue, String>> = Vec::new();
+        let mut seconds = 0.0;
+        for (job, result) in results.by_ref().take(s.poses.len() + s.references.len()) {
+            match (job, result) {
+                (Job::Pose(k, p), Done::Pose(v, t)) if *k == i => {
+                    poses.push((*p, v));
+                    seconds += t.as_secs_f64();
                 }
-                Err(e) => match failure(e) {
-                    Failure::Input(e) => {
-                        eprintln!("error: {label}: {e:#}");
-                        bad += 1;
-                    }
-                    internal => return Err(internal),
-                },
+                (Job::Reference(k, _), Done::Reference(v, t)) if *k == i => {
+                    references.push(v);
+                    seconds += t.as_secs_f64();
+                }
+                _ => unreachable!("results come in the order of the jobs"),
             }
         }
+        let mut errors = Vec::new();
+        let mut golden = match &l.golden {
+            Ok(g) => g.clone(),
+            Err(e) => {
+                errors.push(e.clone());
+                None
+            }
+        };
+        let valid: Vec<&PoseValidation> = poses
+            .iter()
+            .filter_map(|(p, v)| match v {
+                Ok(v) => Some(v),
+                Err(e) => {
+                    errors.push(format!(
+                        "pose (psi {} deg, theta {} deg, z {} mm): {e}",
+                        p.psi_deg, p.theta_deg, p.z_mm
+                    ));
+                    None
+                }
+            })
+            .collect();
+        for (_, v) in &poses {
+            if let Err(e) = v
+                && let Failure::Internal(e) = failure(e.clone())
+            {
+                return Err(Failure::Internal(e.context(format!("{file}"))));
+            }
+        }
+        let golden_poses: Vec<_> = valid.iter().map(|v| verification::golden_pose(v)).collect();
+        let reference_values: Vec<ReferenceValue> =
+            references.iter().filter_map(|r| r.clone().ok()).collect();
+        if args.bless && errors.is_empty() {
+            let new = golden::keep_rounding(
+                golden.as_ref(),
+                verification::golden_of(s, &golden_poses, &reference_values),
+            );
+            let path = golden::path_for(&l.file);
+            bless_lines.extend(golden::diff(&path, golden.as_ref(), &new));
+            golden::save(&path, &new)
+                .with_context(|| format!("writing {}", path.display()))
+                .map_err(Failure::internal)?;
+            golden = Some(new);
+        }
+        let mut rows = Vec::new();
+        for (v, gp) in valid.iter().zip(&golden_poses) {
+            rows.extend(verification::other_code_rows(s, v));
+            rows.extend(golden::pose_rows(&s.name, golden.as_ref(), gp));
+            for r in verification::references_at(s, &v.pose) {
+                rows.extend(reference_rows(s, r, &references[r], golden.as_ref()));
+            }
+        }
+        for (r, reference) in s.references.iter().enumerate() {
+            if matches!(reference.quantity, Quantity::WorkPlaneRange { .. })
+                || !s.poses.iter().any(|p| {
+                    matches!(reference.quantity, Quantity::Frequency { pose, .. } if pose == *p)
+                })
+            {
+                rows.extend(reference_rows(s, r, &references[r], golden.as_ref()));
+            }
+        }
+        outcomes.push(ScenarioOutcome {
+            file,
+            scenario: Some(s.name.clone()),
+            error: (!errors.is_empty()).then(|| errors.join("; ")),
+            rows,
+            seconds,
+        });
     }
-    out!(
-        "check: {agree} of {} scenario poses agree, {disagree} disagree, {bad} could not run (bad input)",
-        agree + disagree + bad
-    );
-    Ok(if bad > 0 {
+    let summary = summarize(&outcomes);
+    let report = CheckReport {
+        schema_version: SCHEMA_VERSION,
+        covalid_version: env!("CARGO_PKG_VERSION").to_string(),
+        dir: args.dir.display().to_string(),
+        pass: summary.fail == 0 && summary.errors == 0,
+        scenarios: outcomes,
+        summary,
+    };
+    for line in &bless_lines {
+        out!("bless: {line}");
+    }
+    if args.bless && bless_lines.is_empty() {
+        out!("bless: no golden value moved");
+    }
+    if args.json {
+        let text = serde_json::to_string_pretty(&report)
+            .context("serialising the report")
+            .map_err(Failure::internal)?;
+        super::emit(&(text + "\n"))?;
+    } else {
+        print_table(&report);
+        let threads = pool.current_num_threads();
+        out!(
+            "check: {} rows: {} pass, {} fail, {} known deviations; {} could not run (bad \
+             input); {:.1} s on {threads} thread(s)",
+            summary.rows,
+            summary.pass,
+            summary.fail,
+            summary.known_deviation,
+            summary.errors,
+            start.elapsed().as_secs_f64()
+        );
+    }
+    for o in &report.scenarios {
+        if let Some(e) = &o.error {
+            eprintln!("error: {}: {e}", o.file);
+        }
+    }
+    if let Some(path) = &args.junit {
+        write_junit(path, &report, args.force)?;
+    }
+    Ok(if summary.errors > 0 {
         ExitCode::from(EXIT_BAD_INPUT)
-    } else if disagree > 0 {
+    } else if summary.fail > 0 {
         ExitCode::from(EXIT_DISAGREEMENT)
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// A reference's row and its golden row.
+fn reference_rows(
+    s: &Scenario,
+    index: usize,
+    value: &Result<ReferenceValue, String>,
+    golden: Option<&Golden>,
+) -> Vec<Row> {
+    let reference = &s.references[index];
+    let mut rows = vec![verification::reference_row(s, reference, value)];
+    if let Ok(v) = value {
+        let pose = match reference.quantity {
+            Quantity::Frequency { pose, .. } => Some(pose),
+            Quantity::WorkPlaneRange { .. } => None,
+        };
+        rows.push(golden::reference_row(
+            &s.name,
+            pose,
+            golden,
+            &crate::golden::GoldenReference {
+                index,
+                quantity: verification::describe(&reference.quantity),
+                computed: v.computed.clone(),
+            },
+        ));
+    }
+    rows
+}
+
+fn summarize(outcomes: &[ScenarioOutcome]) -> Summary {
+    let rows = outcomes.iter().flat_map(|o| &o.rows);
+    let count = |s: Status| rows.clone().filter(|r| r.status == s).count();
+    Summary {
+        rows: rows.clone().count(),
+        pass: count(Status::Pass),
+        fail: count(Status::Fail),
+        known_deviation: count(Status::KnownDeviation),
+        errors: outcomes.iter().filter(|o| o.error.is_some()).count(),
+    }
+}
+
+/// Refuse an output file that exists (unless `force`) or whose folder does not.
+fn check_output(path: &Path, force: bool) -> Result<(), Failure> {
+    if path.exists() && !force {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--junit = {}: already exists; pass --force to replace it, or choose another path",
+            path.display()
+        )));
+    }
+    if let Some(dir) = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty() && !d.is_dir())
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--junit = {}: not allowed: its folder {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+fn pose_label(p: &Option<PoseSpec>) -> String {
+    p.map_or_else(
+        || "work plane".to_string(),
+        |p| {
+            format!(
+                "psi {} deg, theta {} deg, z {} mm",
+                p.psi_deg, p.theta_deg, p.z_mm
+            )
+        },
+    )
+}
+
+/// A row's values for people: one value, a range, or a list by its worst entry.
+fn values(v: &[Option<f64>], worst: Option<usize>, digits: usize) -> String {
+    let f = |x: &Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.digits$}"));
+    match v.len() {
+        0 => "-".into(),
+        1 => f(&v[0]),
+        2 => format!("{} to {}", f(&v[0]), f(&v[1])),
+        n => match worst {
+            Some(k) => format!("f{}: {} ({n})", k + 1, f(&v[k])),
+            None => format!("{n} values"),
+        },
+    }
+}
+
+/// The entry with the largest |difference| (for lists).
+fn worst(row: &Row) -> Option<usize> {
+    row.difference_pct
+        .iter()
+        .enumerate()
+        .max_by(|a, b| {
+            let s = |x: &Option<f64>| x.map_or(f64::INFINITY, f64::abs);
+            s(a.1).total_cmp(&s(b.1))
+        })
+        .map(|(k, _)| k)
+}
+
+fn difference(row: &Row) -> String {
+    match (row.rule, row.difference_pct.as_slice()) {
+        (Rule::RelativePct, []) => "-".into(),
+        (Rule::RelativePct, [d]) => d.map_or("-".into(), |d| format!("{d:+.4} %")),
+        (Rule::RelativePct, ds) if ds.len() == 2 => {
+            let k = worst(row).unwrap_or(0);
+            ds[k].map_or("-".into(), |d| format!("{d:+.4} %"))
+        }
+        (Rule::RelativePct, ds) => {
+            let k = worst(row).unwrap_or(0);
+            ds[k].map_or("-".into(), |d| format!("{d:+.2e} %"))
+        }
+        _ => "-".into(),
+    }
+}
+
+fn tolerance(row: &Row) -> String {
+    match row.rule {
+        Rule::RelativePct if row.tolerance < 1e-3 => format!("<= {:.0e} %", row.tolerance),
+        Rule::RelativePct => format!("<= {} %", row.tolerance),
+        Rule::AtLeast => format!(">= {}", row.tolerance),
+        Rule::AtMost => format!("<= {}", row.tolerance),
+    }
+}
+
+/// The verification table for people, one block a scenario and pose.
+fn print_table(report: &CheckReport) {
+    for o in &report.scenarios {
+        let Some(name) = &o.scenario else {
+            out!("== {}: could not be read (see the error below)", o.file);
+            continue;
+        };
+        print_rows(name, &o.file, &o.rows);
+    }
+    out!();
+}
+
+/// The rows of one scenario, one block a pose.
+pub(super) fn print_rows(name: &str, file: &str, rows: &[Row]) {
+    {
+        let o_file = file;
+        let mut last: Option<Option<PoseSpec>> = None;
+        for row in rows {
+            if last != Some(row.pose) {
+                out!();
+                out!("== {name} ({o_file}): {}", pose_label(&row.pose));
+                out!(
+                    "  {:<52} {:<14} {:>20} {:>20} {:>12} {:>11}  status",
+                    "quantity",
+                    "type",
+                    "reference",
+                    "computed",
+                    "difference",
+                    "tolerance"
+                );
+                last = Some(row.pose);
+            }
+            let digits = if row.reference_type == ReferenceType::NonRegression {
+                6
+            } else {
+                4
+            };
+            let k = worst(row);
+            out!(
+                "  {:<52} {:<14} {:>20} {:>20} {:>12} {:>11}  {}{}",
+                row.quantity,
+                row.reference_type.label(),
+                values(&row.reference, k, digits),
+                values(&row.computed, k, digits),
+                difference(row),
+                tolerance(row),
+                row.status.label(),
+                row.note
+                    .as_ref()
+                    .filter(|_| row.status != Status::Pass)
+                    .map_or(String::new(), |n| format!(": {n}"))
+            );
+        }
+    }
+}
+
+/// The table as JUnit XML: one test suite per scenario file, one test case per row (a known
+/// deviation is a skipped case with its reason), an error case for a scenario that could not
+/// run.
+fn write_junit(path: &Path, report: &CheckReport, force: bool) -> Result<(), Failure> {
+    use quick_junit::{NonSuccessKind, Property, Report, TestCase, TestCaseStatus, TestSuite};
+    let mut junit = Report::new("covalid check");
+    for o in &report.scenarios {
+        let name = o.scenario.clone().unwrap_or_else(|| o.file.clone());
+        let mut suite = TestSuite::new(name.clone());
+        suite.add_property(Property::new("file", o.file.clone()));
+        suite.set_time(Duration::from_secs_f64(o.seconds));
+        if let Some(e) = &o.error {
+            let mut status = TestCaseStatus::non_success(NonSuccessKind::Error);
+            status.set_message(e.clone());
+            let mut case = TestCase::new("scenario runs", status);
+            case.set_classname(format!("covalid.{name}"));
+            suite.add_test_case(case);
+        }
+        for row in &o.rows {
+            let k = worst(row);
+            let detail = format!(
+                "reference ({}): {}; computed: {}; difference: {}; tolerance: {} ({}); source: {}",
+                row.reference_type.label(),
+                values(&row.reference, k, 9),
+                values(&row.computed, k, 9),
+                difference(row),
+                tolerance(row),
+                row.tolerance_reason,
+                row.source
+            );
+            let mut status = match row.status {
+                Status::Pass => TestCaseStatus::success(),
+                Status::Fail => {
+                    let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+                    s.set_message(row.note.clone().unwrap_or_else(|| "failed".into()));
+                    s.set_type(row.reference_type.label());
+                    s
+                }
+                Status::KnownDeviation => {
+                    let mut s = TestCaseStatus::skipped();
+                    s.set_message(format!(
+                        "known deviation: {}",
+                        row.note.clone().unwrap_or_default()
+                    ));
+                    s
+                }
+            };
+            if row.status != Status::Pass {
+                status.set_description(detail.clone());
+            }
+            let mut case = TestCase::new(
+                format!(
+                    "{}: {} [{}]",
+                    pose_label(&row.pose),
+                    row.quantity,
+                    row.reference_type.label()
+                ),
+                status,
+            );
+            case.set_classname(format!("covalid.{name}"));
+            case.add_property(Property::new("reference_type", row.reference_type.label()));
+            case.add_property(Property::new("detail", detail));
+            suite.add_test_case(case);
+        }
+        junit.add_test_suite(suite);
+    }
+    let file = crate::workplane::create_output(path, force).map_err(Failure::input)?;
+    junit
+        .serialize(std::io::BufWriter::new(file))
+        .with_context(|| format!("writing {}", path.display()))
+        .map_err(Failure::internal)?;
+    eprintln!("junit: {}", path.display());
+    Ok(())
 }

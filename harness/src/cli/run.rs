@@ -1,21 +1,28 @@
-//! `covalid run`: the FE model and the rapier twin at one pose, paired mode by mode, with a
-//! verdict. Exit 0 when every paired mode passes, 1 when one fails.
+//! `covalid run`: the FE model and the twin at one pose, paired mode by mode, with a verdict
+//! and the verification table's rows at the pose. Exit 0 when every row passes, 1 when one
+//! fails. The table is printed before the recording is made: a recording that fails does not
+//! hide it (exit 2 when the viewer asked for could not be reached or started, 3 when the file
+//! could not be written; a disagreement's 1 stands either way).
 
 use super::out;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use serde::Serialize;
 
 use super::{
     Failure, parse_pose,
     record_args::{RecordArgs, record_with},
 };
 use crate::{
-    compare::ModeComparison,
-    scenario::{self, PoseSpec, Scenario},
+    golden,
+    report::{
+        check::{Row, Status},
+        run::RunReport,
+    },
+    scenario::{self, PoseSpec, Scenario, Source},
     twin::TwinError,
     validation::{PoseValidation, ValidationError, validate_pose},
+    verification,
 };
 
 #[derive(Debug, Clone, clap::Args)]
@@ -55,91 +62,6 @@ pub fn failure(e: ValidationError) -> Failure {
     }
 }
 
-/// `covalid run --json`.
-#[derive(Debug, Serialize)]
-pub struct RunReport<'a> {
-    pub scenario: &'a str,
-    pub pose: PoseSpec,
-    pub twin: TwinReport,
-    pub tolerances: TolerancesReport,
-    pub modes: &'a [ModeComparison],
-    pub shapes: &'a crate::compare::ShapeCorrelation,
-    pub pass: bool,
-}
-
-#[derive(Debug, Serialize)]
-pub struct TwinReport {
-    pub segments_per_limb: usize,
-    /// Segments per limb of the linear twin's three refinements (N, 2N, 4N).
-    pub refinements: [usize; 3],
-    pub dt_s: f64,
-    pub substeps: usize,
-    pub solver_sweeps: usize,
-    pub sample_rate_hz: f64,
-    pub duration_s: f64,
-    pub impulse_tests: usize,
-    pub impulse_linear_n_s: [f64; 3],
-    pub impulse_angular_n_m_s: [f64; 3],
-    pub stiffest_spring: String,
-    pub stiffest_omega_h: f64,
-    /// The twin's inverse position: twist about the platform normal (rad) and the largest
-    /// R-plane residual (m) at its solution.
-    pub twist_rad: f64,
-    pub kinematic_residual_m: f64,
-}
-
-#[derive(Debug, Serialize)]
-pub struct TolerancesReport {
-    pub modes: usize,
-    pub eigen_vs_fe_pct: f64,
-    pub fft_vs_eigen_pct: f64,
-    pub esprit_vs_eigen_pct: f64,
-    pub mac_min: f64,
-    pub pairing_window: f64,
-    pub cluster_gap: f64,
-}
-
-impl<'a> RunReport<'a> {
-    pub fn new(scenario: &'a Scenario, v: &'a PoseValidation) -> Self {
-        let sim = &v.config.sim;
-        let t = &scenario.tolerances;
-        let g = &v.twin.twin.geometry;
-        let imp = &v.twin.time.impulse;
-        Self {
-            scenario: &scenario.name,
-            pose: v.pose,
-            twin: TwinReport {
-                segments_per_limb: v.config.segments_per_limb,
-                refinements: v.twin.convergence.segments,
-                dt_s: sim.dt_s,
-                substeps: sim.substeps,
-                solver_sweeps: sim.solver_sweeps,
-                sample_rate_hz: sim.sample_rate_hz(),
-                duration_s: sim.duration_s,
-                impulse_tests: 1,
-                impulse_linear_n_s: imp.linear_n_s.into(),
-                impulse_angular_n_m_s: imp.angular_n_m_s.into(),
-                stiffest_spring: v.config.stiffest_spring.0.clone(),
-                stiffest_omega_h: v.config.stiffest_spring.1 * sim.dt_s / sim.substeps as f64,
-                twist_rad: g.twist_rad,
-                kinematic_residual_m: g.residual_m,
-            },
-            tolerances: TolerancesReport {
-                modes: t.modes,
-                eigen_vs_fe_pct: t.eigen_vs_fe_pct,
-                fft_vs_eigen_pct: t.fft_vs_eigen_pct,
-                esprit_vs_eigen_pct: t.esprit_vs_eigen_pct,
-                mac_min: t.mac_min,
-                pairing_window: crate::compare::PAIRING_WINDOW,
-                cluster_gap: crate::compare::CLUSTER_GAP,
-            },
-            modes: &v.verdict.modes,
-            shapes: &v.verdict.shapes,
-            pass: v.verdict.pass,
-        }
-    }
-}
-
 fn opt(x: Option<f64>, width: usize, prec: usize) -> String {
     x.map_or_else(
         || format!("{:>width$}", "-"),
@@ -156,7 +78,6 @@ fn opt_signed(x: Option<f64>, width: usize, prec: usize) -> String {
 
 /// The verdict table for people.
 pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
-    let sim = &v.config.sim;
     let c = &v.twin.convergence;
     out!(
         "{}: psi {} deg, theta {} deg, z {} mm",
@@ -165,17 +86,28 @@ pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
         v.pose.theta_deg,
         v.pose.z_mm
     );
-    out!(
-        "twin: {} segments per limb (linear twin also at {} and {}, extrapolated), dt {:.3e} s x {} substeps x {} sweeps, {:.0} Hz sampling, {:.3} s after one impulse",
-        v.config.segments_per_limb,
-        c.segments[1],
-        c.segments[2],
-        sim.dt_s,
-        sim.substeps,
-        sim.solver_sweeps,
-        sim.sample_rate_hz(),
-        sim.duration_s,
-    );
+    match &v.config {
+        Some(config) => {
+            let sim = &config.sim;
+            out!(
+                "twin: {} segments per limb (linear twin also at {} and {}, extrapolated), dt {:.3e} s x {} substeps x {} sweeps, {:.0} Hz sampling, {:.3} s after one impulse",
+                config.segments_per_limb,
+                c.segments[1],
+                c.segments[2],
+                sim.dt_s,
+                sim.substeps,
+                sim.solver_sweeps,
+                sim.sample_rate_hz(),
+                sim.duration_s,
+            );
+        }
+        None => out!(
+            "twin: {} segments per limb (linear twin also at {} and {}, extrapolated); no impulse test ([validation] time_domain = false)",
+            c.segments[0],
+            c.segments[1],
+            c.segments[2],
+        ),
+    }
     out!();
     out!(
         "{:>4} {:>10} {:>4} {:>10} {:>10} {:>9} {:>8} {:>8} {:>10} {:>8} {:>10} {:>8} {:>7}  verdict",
@@ -242,28 +174,83 @@ pub fn print_table(scenario: &Scenario, v: &PoseValidation) {
     );
 }
 
+/// The golden file of a scenario, if there is one: beside its file, or for a built-in under
+/// `./scenarios/golden/`.
+fn golden_for(scenario: &Scenario) -> Result<Option<golden::Golden>, Failure> {
+    let path = match &scenario.source {
+        Source::File(p) => golden::path_for(p),
+        Source::BuiltIn(name) => {
+            golden::path_for(&std::path::Path::new("scenarios").join(format!("{name}.toml")))
+        }
+    };
+    golden::load(&path).map_err(|e| Failure::input(anyhow::anyhow!(e)))
+}
+
+/// The verification rows at the validation's pose: the verdict's checks, the golden values
+/// (when the scenario has a golden file) and the scenario's references at this pose.
+pub fn rows(scenario: &Scenario, v: &PoseValidation, golden: Option<&golden::Golden>) -> Vec<Row> {
+    let mut rows = verification::other_code_rows(scenario, v);
+    if golden.is_some() {
+        rows.extend(golden::pose_rows(
+            &scenario.name,
+            golden,
+            &verification::golden_pose(v),
+        ));
+    }
+    for i in verification::references_at(scenario, &v.pose) {
+        let reference = &scenario.references[i];
+        let value = verification::reference_value(scenario, i, reference);
+        rows.push(verification::reference_row(scenario, reference, &value));
+        if let (Ok(value), Some(_)) = (&value, golden) {
+            rows.push(golden::reference_row(
+                &scenario.name,
+                Some(v.pose),
+                golden,
+                &golden::GoldenReference {
+                    index: i,
+                    quantity: verification::describe(&reference.quantity),
+                    computed: value.computed.clone(),
+                },
+            ));
+        }
+    }
+    rows
+}
+
 pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     let scenario = scenario::load(&args.scenario).map_err(Failure::input)?;
     let pose = match args.pose {
         Some(p) => scenario::validate_cli_pose(&scenario, p).map_err(Failure::input)?,
         None => scenario.home_pose(),
     };
+    let golden = golden_for(&scenario)?;
     let sink = args.record.sink(&scenario.name, &pose)?;
     let v = validate_pose(&scenario, &pose).map_err(failure)?;
-    record_with(sink, &scenario.name, |rec| {
-        crate::record::record_validation(rec, &scenario, &v)
-    })?;
+    let rows = rows(&scenario, &v, golden.as_ref());
+    let pass = v.verdict.pass && rows.iter().all(|r| r.status != Status::Fail);
     if args.json {
-        let text = serde_json::to_string_pretty(&RunReport::new(&scenario, &v))
+        let text = serde_json::to_string_pretty(&RunReport::new(&scenario, &v, rows))
             .context("serialising the report")
             .map_err(Failure::internal)?;
-        out!("{text}");
+        super::emit(&(text + "\n"))?;
     } else {
         print_table(&scenario, &v);
+        super::check::print_rows(&scenario.name, &scenario.source.to_string(), &rows);
     }
-    Ok(if v.verdict.pass {
+    let code = if pass {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(super::EXIT_DISAGREEMENT)
-    })
+    };
+    // The verdict is out; a recording that fails now does not hide it.
+    match record_with(sink, &scenario.name, |rec| {
+        crate::record::record_validation(rec, &scenario, &v)
+    }) {
+        Ok(()) => Ok(code),
+        Err(e) if pass => Err(e),
+        Err(Failure::Input(e) | Failure::Internal(e)) => {
+            eprintln!("error: the recording failed (the verdict above stands): {e:#}");
+            Ok(code)
+        }
+    }
 }

@@ -4,6 +4,9 @@
 //! The numbers come from `covalid_model::sensitivity::sensitivity_table` (SI); this file names
 //! each parameter by its TOML field, converts to the field's unit and prints.
 
+use crate::report::sensitivity::{
+    MinimumReport, ParameterReport, SensitivityPoseReport, SensitivityReport,
+};
 use std::{fmt::Write as _, process::ExitCode};
 
 use anyhow::Context;
@@ -12,7 +15,6 @@ use covalid_model::{
     params::{N_PER_UM, NM_PER_URAD},
     sensitivity::{DEGENERACY_TOLERANCE, Parameter, SensitivityTable, sensitivity_table},
 };
-use serde::Serialize;
 
 use super::{Failure, parse_pose};
 use crate::scenario::{self, PoseSpec, Scenario};
@@ -136,57 +138,7 @@ fn tidy(x: f64) -> f64 {
     format!("{x:.11e}").parse().unwrap_or(x)
 }
 
-#[derive(Debug, Serialize)]
-struct Report {
-    scenario: String,
-    /// With --f1min: the map whose minimum the (single) pose is.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    work_plane_minimum: Option<MinimumReport>,
-    poses: Vec<PoseReport>,
-}
-
-#[derive(Debug, Clone, Copy, Serialize)]
-struct MinimumReport {
-    grid: usize,
-    z_mm: f64,
-    theta_max_deg: f64,
-    f1min_hz: f64,
-    theta_x_deg: f64,
-    theta_y_deg: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct PoseReport {
-    psi_deg: f64,
-    theta_deg: f64,
-    z_mm: f64,
-    /// The K lowest frequencies, Hz, ascending.
-    frequencies_hz: Vec<f64>,
-    /// Degenerate clusters among them, as 1-based mode numbers (a cluster may include a mode
-    /// past K); empty when every mode is simple.
-    degenerate_clusters: Vec<Vec<usize>>,
-    parameters: Vec<ParameterReport>,
-}
-
-#[derive(Debug, Serialize)]
-struct ParameterReport {
-    /// The scenario field, e.g. `geometry.rb_mm`.
-    field: String,
-    /// The model's name for it (`covalid_model::sensitivity::Parameter::name`).
-    model_name: String,
-    /// The field's unit.
-    unit: &'static str,
-    /// Its value in the scenario, in `unit`.
-    value: f64,
-    /// Per mode: df_j/dv, Hz per `unit`; for a degenerate mode, of the cluster's mean.
-    dfreq_per_unit: Vec<f64>,
-    /// Per mode: (v / f_j) df_j/dv, dimensionless; 0 where v = 0.
-    elasticity: Vec<f64>,
-    /// Per mode: whether the mode is degenerate (then the value is the cluster mean's).
-    degenerate: Vec<bool>,
-}
-
-fn pose_report(pose: &PoseSpec, table: &SensitivityTable) -> PoseReport {
+fn pose_report(pose: &PoseSpec, table: &SensitivityTable) -> SensitivityPoseReport {
     let parameters = table
         .sensitivities
         .iter()
@@ -221,7 +173,7 @@ fn pose_report(pose: &PoseSpec, table: &SensitivityTable) -> PoseReport {
             degenerate_clusters.push(modes);
         }
     }
-    PoseReport {
+    SensitivityPoseReport {
         psi_deg: pose.psi_deg,
         theta_deg: pose.theta_deg,
         z_mm: pose.z_mm,
@@ -266,7 +218,8 @@ pub fn run(args: &SensitivityArgs) -> Result<ExitCode, Failure> {
         })?;
         reports.push(pose_report(pose, &table));
     }
-    let report = Report {
+    let report = SensitivityReport {
+        schema_version: crate::report::SCHEMA_VERSION,
         scenario: scenario.name.clone(),
         work_plane_minimum: minimum.map(|(m, _)| m),
         poses: reports,
@@ -330,7 +283,7 @@ fn elasticity_cell(x: f64) -> String {
 }
 
 /// The report as tables for people, one a pose. (`write!` to a `String` cannot fail.)
-fn tables(scenario: &Scenario, r: &Report) -> String {
+fn tables(scenario: &Scenario, r: &SensitivityReport) -> String {
     let mut out = String::new();
     if let Some(m) = &r.work_plane_minimum {
         let _ = writeln!(

@@ -6,7 +6,6 @@ use std::{path::PathBuf, process::ExitCode, time::Instant};
 
 use clap::ValueEnum;
 use covalid_model::{A3Params, sensitivity::Parameter, workplane::Grid};
-use serde::Serialize;
 
 use super::{
     Failure,
@@ -16,6 +15,7 @@ use super::{
 use crate::{
     figures::{SweepFigure, SweepSeries},
     plot, record,
+    report::sweep::{CurveReport, RbRule, SweepPoint, SweepReport},
     scenario::{self, Scenario},
     workplane::{MapPose, create_output, work_plane_f1min, write_output},
 };
@@ -33,18 +33,6 @@ pub enum SweepKind {
     SComponents,
     /// All three.
     All,
-}
-
-/// How r_p and the work plane H follow r_b (the paper's design rule, its ref. [18], is not
-/// available).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RbRule {
-    /// r_p, H and everything else stay as the scenario gives them.
-    Fixed,
-    /// r_p and H scale with r_b (the head's proportions r_p / r_b and H / r_b kept); the limb
-    /// length, section, masses and joints stay.
-    Proportional,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -112,53 +100,6 @@ struct Curve {
     parameter: String,
     x: Vec<f64>,
     variants: Vec<(A3Params, Grid)>,
-}
-
-/// A computed sweep point.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct SweepPoint {
-    /// The swept value (r_b in mm, or lambda).
-    pub x: f64,
-    /// The minimum of f1 over the work plane, Hz.
-    pub f1min_hz: f64,
-    /// Where on the plane.
-    pub at: MapPose,
-    /// The plane's height, mm (changes with r_b under the proportional rule).
-    pub z_mm: f64,
-}
-
-/// A computed curve.
-#[derive(Debug, Clone, Serialize)]
-pub struct CurveReport {
-    /// The figure it belongs to (`rb`, `joints`, `s-components-x`, ...).
-    pub figure: String,
-    /// Curve name.
-    pub name: String,
-    /// What is varied, by scenario field.
-    pub parameter: String,
-    /// The points.
-    pub points: Vec<SweepPoint>,
-}
-
-/// `covalid sweep --json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct SweepReport {
-    /// Scenario name.
-    pub scenario: String,
-    /// Points per side of every map.
-    pub grid: usize,
-    /// The nominal plane height, mm.
-    pub z_mm: f64,
-    /// Largest tilt, deg.
-    pub theta_max_deg: f64,
-    /// n.
-    pub elements_per_limb: usize,
-    /// How r_p and H follow r_b.
-    pub rb_rule: RbRule,
-    /// f1min of the scenario as given, Hz.
-    pub nominal_f1min_hz: f64,
-    /// Every curve.
-    pub curves: Vec<CurveReport>,
 }
 
 fn lambdas(args: &SweepArgs) -> Result<Vec<f64>, Failure> {
@@ -444,6 +385,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let elapsed = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let report = SweepReport {
+        schema_version: crate::report::SCHEMA_VERSION,
         scenario: scenario.name.clone(),
         grid: grid.points_per_side,
         z_mm: grid.z_m * 1e3,

@@ -241,7 +241,10 @@ fn twin_channels(v: &PoseValidation) -> Vec<(String, usize)> {
 /// The twin's motion, channels, modal coordinates and their spectra (one impulse test).
 pub fn log_twin(rec: &RecordingStream, v: &PoseValidation) -> anyhow::Result<()> {
     let twin = &v.twin;
-    let resp = &twin.time.response;
+    let Some(time) = &twin.time else {
+        return Ok(());
+    };
+    let resp = &time.response;
     let n = resp.samples();
     let dt = 1.0 / resp.sample_rate_hz;
     let times: Vec<f64> = (0..n).map(|i| (i + 1) as f64 * dt).collect();
@@ -299,7 +302,7 @@ pub fn log_twin(rec: &RecordingStream, v: &PoseValidation) -> anyhow::Result<()>
         )?;
     }
     rec.reset_time();
-    let imp = &twin.time.impulse;
+    let imp = &time.impulse;
     rec.log_static(
         "twin/info",
         &rerun::TextDocument::from_markdown(format!(
@@ -322,8 +325,7 @@ pub fn log_twin(rec: &RecordingStream, v: &PoseValidation) -> anyhow::Result<()>
     let f_top = 1.5 * v.fe.modes.frequencies_hz.last().copied().unwrap_or(100.0);
     for m in &v.verdict.modes {
         let Some(partner) = m.twin_mode else { continue };
-        let q: Vec<f64> = twin
-            .time
+        let q: Vec<f64> = time
             .modal
             .coordinates
             .row(partner - 1)
@@ -523,7 +525,7 @@ pub fn record_validation(
     scenario: &Scenario,
     v: &PoseValidation,
 ) -> anyhow::Result<()> {
-    send_blueprint(rec, v.fe.modes.len(), true)?;
+    send_blueprint(rec, v.fe.modes.len(), v.twin.time.is_some())?;
     log_metadata(rec, scenario)?;
     log_mechanism(rec, scenario, &v.fe.assembly)?;
     log_fe_modes(rec, &v.fe)?;

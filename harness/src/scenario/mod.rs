@@ -64,8 +64,76 @@ pub struct Scenario {
     pub twin: TwinSpec,
     /// The verdict's tolerances.
     pub tolerances: crate::compare::Tolerances,
+    /// Whether the check runs the rapier twin's impulse test (`[validation] time_domain`).
+    pub time_domain: bool,
+    /// The analytical and external references (`[[references]]`).
+    pub references: Vec<Reference>,
     /// The reachability rules of maps (`[reach]`; defaults when absent).
     pub reach: ReachRules,
+}
+
+/// A closed form of the machine the harness evaluates (`crate::analytical`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClosedForm {
+    /// The rigid platform translating along z on the three S joints, the limbs held.
+    PlatformAxialOnSJoints,
+    /// The rigid platform turning about its normal on the three S joints, the limbs held.
+    PlatformTwistOnSJoints,
+}
+
+/// What a reference is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ReferenceKind {
+    /// A closed form of the machine.
+    Analytical(ClosedForm),
+    /// A published value (one frequency, or a range [low, high]), Hz; with a known deviation
+    /// it is shown and never fails.
+    External {
+        /// The value(s), Hz.
+        value_hz: Vec<f64>,
+        /// Why it is known to differ, if it is.
+        known_deviation: Option<String>,
+    },
+}
+
+/// The quantity a reference gives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Quantity {
+    /// The frequency of FE mode `mode` (1-based) at `pose`.
+    Frequency {
+        /// The pose.
+        pose: PoseSpec,
+        /// 1-based.
+        mode: usize,
+    },
+    /// The lowest and highest frequency of mode `mode` over a work plane.
+    WorkPlaneRange {
+        /// Height, mm.
+        z_mm: f64,
+        /// Largest tilt, deg.
+        theta_max_deg: f64,
+        /// Points per side of the grid.
+        grid: usize,
+        /// 1-based.
+        mode: usize,
+    },
+}
+
+/// One reference of the scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference {
+    /// Analytical or external.
+    pub kind: ReferenceKind,
+    /// What it gives.
+    pub quantity: Quantity,
+    /// The platform motion (0..6: x, y, z, u, v, w) the mode must be dominated by, if stated.
+    pub platform_motion: Option<usize>,
+    /// Tolerance, percent.
+    pub tolerance_pct: f64,
+    /// Why the tolerance is what it is.
+    pub tolerance_reason: String,
+    /// Where the reference comes from.
+    pub source: String,
 }
 
 /// The twin's settings as the scenario gives them; `None` fields are derived at run time

@@ -32,6 +32,92 @@ pub struct RawScenario {
     /// Poses the scenario is checked at; the home pose (0, 0, h_max) when absent.
     #[serde(default)]
     pub poses: Vec<RawPose>,
+    /// Reference values the check compares with (analytical and external; the other-code rows
+    /// come from `[validation]`, the non-regression rows from `scenarios/golden/`).
+    #[serde(default)]
+    pub references: Vec<RawReference>,
+}
+
+/// What kind of reference a `[[references]]` entry is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawReferenceType {
+    Analytical,
+    External,
+    OtherCode,
+    NonRegression,
+}
+
+/// The quantity a reference gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawQuantity {
+    /// One mode's frequency at a pose.
+    Frequency,
+    /// One mode's lowest and highest frequency over the work plane.
+    WorkPlaneRange,
+}
+
+/// A closed form the harness evaluates from the scenario's parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawClosedForm {
+    /// The rigid platform translating along z on the three S joints, limbs held: at home.
+    PlatformAxialOnSJoints,
+    /// The rigid platform turning about its normal on the three S joints, limbs held: at home.
+    PlatformTwistOnSJoints,
+}
+
+/// A platform motion a mode must be dominated by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawMotion {
+    X,
+    Y,
+    Z,
+    U,
+    V,
+    W,
+}
+
+/// A reference value: one number, or a range [low, high].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum RawValue {
+    One(f64),
+    Range(Vec<f64>),
+}
+
+/// One `[[references]]` entry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawReference {
+    #[serde(rename = "type")]
+    pub kind: RawReferenceType,
+    pub quantity: RawQuantity,
+    /// The FE mode, 1-based.
+    pub mode: i64,
+    /// `frequency`: the pose; default the scenario's first pose.
+    pub pose: Option<RawPose>,
+    /// `work-plane-range`: the plane's height (default `h_max_mm`), its largest tilt (default
+    /// `theta_max_deg`) and the points per side of its grid (default 41).
+    pub z_mm: Option<f64>,
+    pub theta_max_deg: Option<f64>,
+    pub grid: Option<i64>,
+    /// `external`: the published value, Hz (a number, or [low, high] for a range).
+    pub value_hz: Option<RawValue>,
+    /// `analytical`: the closed form.
+    pub closed_form: Option<RawClosedForm>,
+    /// Optional: the mode must be dominated by this platform motion (x, y, z: translations of
+    /// A; u, v, w: rotations about the platform's axes), so a reordering cannot go unseen.
+    pub platform_motion: Option<RawMotion>,
+    /// The tolerance, percent, and why.
+    pub tolerance_pct: f64,
+    pub tolerance_reason: String,
+    /// Where the reference comes from.
+    pub source: String,
+    /// A known deviation: shown with this reason, never failing the check.
+    pub known_deviation: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -201,6 +287,8 @@ impl Default for RawTwin {
 #[serde(deny_unknown_fields, default)]
 pub struct RawValidation {
     pub modes: i64,
+    /// Run the rapier twin's impulse test (false: the twin's modes only).
+    pub time_domain: bool,
     pub eigen_vs_fe_pct: f64,
     pub fft_vs_eigen_pct: f64,
     pub esprit_vs_eigen_pct: f64,
@@ -211,6 +299,7 @@ impl Default for RawValidation {
     fn default() -> Self {
         Self {
             modes: 6,
+            time_domain: true,
             eigen_vs_fe_pct: 0.01,
             fft_vs_eigen_pct: 0.06,
             esprit_vs_eigen_pct: 0.06,

@@ -9,16 +9,24 @@ use covalid_model::{
 use nalgebra::Vector3;
 
 use super::{
-    Scenario, ScenarioError, Source, TwinSpec,
-    raw::{RawAxesNPerUm, RawBeamTheory, RawReach, RawScenario, RawStrokeRule},
+    ClosedForm, Quantity, Reference, ReferenceKind, Scenario, ScenarioError, Source, TwinSpec,
+    raw::{
+        RawAxesNPerUm, RawBeamTheory, RawClosedForm, RawMotion, RawQuantity, RawReach,
+        RawReference, RawReferenceType, RawScenario, RawStrokeRule, RawValue,
+    },
 };
 
 /// The most elements per limb a scenario may ask for. The dense eigen-solution grows as
 /// (18 n + 24)^3: n = 200 is already 3624 DOFs, about 20 s and 200 MB here.
 pub const MAX_ELEMENTS_PER_LIMB: i64 = 200;
 
+/// The most rigid segments per limb the twin may be asked for (see the refusal's message).
+pub const MAX_TWIN_SEGMENTS: i64 = 20;
+
 /// A pose in scenario units.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub struct PoseSpec {
     /// Precession psi, degrees.
     pub psi_deg: f64,
@@ -26,6 +34,94 @@ pub struct PoseSpec {
     pub theta_deg: f64,
     /// Height of the platform centre, mm.
     pub z_mm: f64,
+}
+
+/// Plausible ranges of the scenario's physical values, in the file's units: (field pattern, low
+/// (excluded), high (included), why). A value outside is refused before any work, so that no
+/// number the model cannot survive (1e300 GPa, a limb of a light year) reaches it. A pattern
+/// ending in `*` covers every field with that prefix.
+pub const PLAUSIBLE: &[(&str, f64, f64, &str)] = &[
+    ("geometry.rp_mm", 0.0, 1e5, "a mechanism up to 100 m across"),
+    ("geometry.rb_mm", 0.0, 1e5, "a mechanism up to 100 m across"),
+    (
+        "geometry.h_max_mm",
+        0.0,
+        1e5,
+        "a mechanism up to 100 m tall",
+    ),
+    (
+        "geometry.limb_length_mm",
+        0.0,
+        1e5,
+        "a limb up to 100 m long",
+    ),
+    ("geometry.stroke_mm", 0.0, 1e5, "a stroke up to 100 m"),
+    ("section.w1_mm", 0.0, 1e4, "a limb section up to 10 m wide"),
+    ("section.h1_mm", 0.0, 1e4, "a limb section up to 10 m high"),
+    (
+        "material.youngs_modulus_gpa",
+        0.01,
+        2000.0,
+        "from soft polymers (0.01 GPa) to beyond the stiffest solids (diamond, 1220 GPa)",
+    ),
+    (
+        "material.density_kg_per_m3",
+        10.0,
+        30000.0,
+        "from foams (10 kg/m^3) to beyond the densest metals (osmium, 22590 kg/m^3)",
+    ),
+    ("masses.ms_kg", 0.0, 1e6, "a joint of up to 1000 t"),
+    ("masses.mr_kg", 0.0, 1e6, "a joint of up to 1000 t"),
+    ("platform.mass_kg", 0.0, 1e6, "a platform of up to 1000 t"),
+    (
+        "platform.ip*",
+        0.0,
+        1e6,
+        "a principal inertia up to 1e6 kg m^2 (1000 t at 30 m)",
+    ),
+    (
+        "s_joint.*",
+        1e-6,
+        1e7,
+        "a joint spring from 1 N/m to 1e13 N/m (1e-6 to 1e7 N/um)",
+    ),
+    (
+        "r_joint.translational.*",
+        1e-6,
+        1e7,
+        "a joint spring from 1 N/m to 1e13 N/m (1e-6 to 1e7 N/um)",
+    ),
+    (
+        "r_joint.rotational.*",
+        1e-9,
+        1e6,
+        "a rotational spring from 1e-3 to 1e12 N.m/rad (1e-9 to 1e6 N.m/urad)",
+    ),
+    ("twin.dt_s", 0.0, 1.0, "a time step under a second"),
+    (
+        "twin.duration_s",
+        0.0,
+        60.0,
+        "up to a minute of simulated time (the default is 20 periods of the first mode)",
+    ),
+    ("twin.sample_rate_hz", 0.0, 1e7, "up to 10 MHz"),
+    (
+        "twin.impulse_speed_m_per_s",
+        0.0,
+        0.01,
+        "up to 10 mm/s: the twin must stay linear (1e-4 m/s moves the platform about 0.2 um)",
+    ),
+];
+
+/// The plausible range of `field`, if it has one.
+pub fn plausible_range(field: &str) -> Option<(f64, f64, &'static str)> {
+    PLAUSIBLE.iter().find_map(|&(pattern, lo, hi, why)| {
+        let hit = match pattern.strip_suffix('*') {
+            Some(prefix) => field.starts_with(prefix),
+            None => field == pattern,
+        };
+        hit.then_some((lo, hi, why))
+    })
 }
 
 struct Checker<'a> {
@@ -43,6 +139,17 @@ impl Checker<'_> {
     }
 
     fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if let Some((lo, hi, why)) = plausible_range(field) {
+            return if v.is_finite() && v > lo && v <= hi {
+                Ok(v)
+            } else {
+                Err(self.fail(
+                    field,
+                    v,
+                    &format!("a number greater than {lo:e} and at most {hi:e}: {why}"),
+                ))
+            };
+        }
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
@@ -55,6 +162,14 @@ impl Checker<'_> {
             Ok(v)
         } else {
             Err(self.fail(field, v, "a finite number >= 0"))
+        }
+    }
+
+    fn mass_or_zero(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && (0.0..=1e6).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.fail(field, v, "a number from 0 to 1e6: a mass of up to 1000 t"))
         }
     }
 
@@ -150,7 +265,7 @@ pub(super) fn validate(
     let masses = LumpedMasses {
         ms_kg: c.positive("masses.ms_kg", raw.masses.ms_kg)?,
         mr_kg: c.positive("masses.mr_kg", raw.masses.mr_kg)?,
-        mc_kg: c.non_negative("masses.mc_kg", raw.masses.mc_kg)?,
+        mc_kg: c.mass_or_zero("masses.mc_kg", raw.masses.mc_kg)?,
     };
     let p = &raw.platform;
     let platform = PlatformParams {
@@ -257,11 +372,15 @@ pub(super) fn validate(
         )?);
     }
     let t = &raw.twin;
-    if !(2..=MAX_ELEMENTS_PER_LIMB).contains(&t.segments_per_limb) {
+    if !(2..=MAX_TWIN_SEGMENTS).contains(&t.segments_per_limb) {
         return Err(c.fail(
             "twin.segments_per_limb",
             t.segments_per_limb,
-            &format!("a whole number from 2 to {MAX_ELEMENTS_PER_LIMB}"),
+            &format!(
+                "a whole number from 2 to {MAX_TWIN_SEGMENTS}: the linear twin also runs at 4 \
+                 times as many segments, whose dense eigen-solution grows as (12 N)^3 (N = 20: \
+                 about 1000 DOFs, several seconds a pose)"
+            ),
         ));
     }
     for (field, v) in [
@@ -317,9 +436,17 @@ pub(super) fn validate(
         )?,
     };
     let reach = reach_rules(&c, &raw.reach, g.limb_length_mm)?;
+    let references = raw
+        .references
+        .iter()
+        .enumerate()
+        .map(|(i, r)| reference(&c, r, i, &params, poses[0], (h_max_m * 1e3, theta_max_deg)))
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(Scenario {
         twin,
         tolerances,
+        time_domain: v.time_domain,
+        references,
         reach,
         name: raw.name,
         description: raw.description,
@@ -330,6 +457,223 @@ pub(super) fn validate(
         stroke_m,
         theta_max_rad: theta_max_deg.to_radians(),
         poses,
+    })
+}
+
+/// The points per side of a work-plane range's grid when the reference does not say.
+pub const DEFAULT_RANGE_GRID: usize = 41;
+
+/// One `[[references]]` entry checked: its type and quantity consistent, its pose reachable,
+/// its numbers in range.
+fn reference(
+    c: &Checker<'_>,
+    r: &RawReference,
+    i: usize,
+    params: &A3Params,
+    first_pose: PoseSpec,
+    (h_max_mm, theta_max_deg): (f64, f64),
+) -> Result<Reference, ScenarioError> {
+    let at = |key: &str| format!("references[{i}].{key}");
+    let max_mode = 24.min(18 * params.mesh.elements_per_limb + 24) as i64;
+    if !(1..=max_mode).contains(&r.mode) {
+        return Err(c.fail(
+            &at("mode"),
+            r.mode,
+            &format!("a whole number from 1 to {max_mode} (1-based, ascending frequency)"),
+        ));
+    }
+    let mode = r.mode as usize;
+    let tolerance_pct = c.positive(&at("tolerance_pct"), r.tolerance_pct)?;
+    for (key, text) in [
+        ("tolerance_reason", &r.tolerance_reason),
+        ("source", &r.source),
+    ] {
+        if text.trim().is_empty() {
+            return Err(c.fail(
+                &at(key),
+                "\"\"",
+                "a sentence: every reference says where it comes from and why its tolerance is what it is",
+            ));
+        }
+    }
+    let quantity = match r.quantity {
+        RawQuantity::Frequency => {
+            for (key, set) in [
+                ("z_mm", r.z_mm.is_some()),
+                ("theta_max_deg", r.theta_max_deg.is_some()),
+                ("grid", r.grid.is_some()),
+            ] {
+                if set {
+                    return Err(c.fail(
+                        &at(key),
+                        "given",
+                        "only with quantity = \"work-plane-range\"",
+                    ));
+                }
+            }
+            let pose = match r.pose {
+                Some(p) => check_pose(
+                    params,
+                    PoseSpec {
+                        psi_deg: p.psi_deg,
+                        theta_deg: p.theta_deg,
+                        z_mm: p.z_mm,
+                    },
+                    c.origin,
+                    &at("pose"),
+                )?,
+                None => first_pose,
+            };
+            Quantity::Frequency { pose, mode }
+        }
+        RawQuantity::WorkPlaneRange => {
+            if r.pose.is_some() {
+                return Err(c.fail(&at("pose"), "given", "only with quantity = \"frequency\""));
+            }
+            let z_mm = match r.z_mm {
+                Some(z) => c.positive(&at("z_mm"), z)?,
+                None => h_max_mm,
+            };
+            let theta = match r.theta_max_deg {
+                Some(t) => c.within(
+                    &at("theta_max_deg"),
+                    t,
+                    0.0,
+                    90.0,
+                    "strictly between 0 and 90",
+                )?,
+                None => theta_max_deg,
+            };
+            let grid = match r.grid {
+                None => DEFAULT_RANGE_GRID,
+                Some(n) if (3..=201).contains(&n) => n as usize,
+                Some(n) => {
+                    return Err(c.fail(
+                        &at("grid"),
+                        n,
+                        "a whole number from 3 to 201 (points per side of the work-plane grid)",
+                    ));
+                }
+            };
+            Quantity::WorkPlaneRange {
+                z_mm,
+                theta_max_deg: theta,
+                grid,
+                mode,
+            }
+        }
+    };
+    let expected_values = match quantity {
+        Quantity::Frequency { .. } => 1,
+        Quantity::WorkPlaneRange { .. } => 2,
+    };
+    let kind = match r.kind {
+        RawReferenceType::External => {
+            if r.closed_form.is_some() {
+                return Err(c.fail(
+                    &at("closed_form"),
+                    "given",
+                    "only with type = \"analytical\"",
+                ));
+            }
+            let values: Vec<f64> = match &r.value_hz {
+                None => {
+                    return Err(c.fail(
+                        &at("value_hz"),
+                        "missing",
+                        "the published value, Hz: a number, or [low, high] for a work-plane range",
+                    ));
+                }
+                Some(RawValue::One(x)) => vec![*x],
+                Some(RawValue::Range(v)) => v.clone(),
+            };
+            if values.len() != expected_values
+                || !values.iter().all(|x| x.is_finite() && *x > 0.0)
+                || (values.len() == 2 && values[0] > values[1])
+            {
+                return Err(c.fail(
+                    &at("value_hz"),
+                    format!("{values:?}"),
+                    if expected_values == 1 {
+                        "one frequency > 0, Hz, for quantity = \"frequency\""
+                    } else {
+                        "[low, high], 0 < low <= high, Hz, for quantity = \"work-plane-range\""
+                    },
+                ));
+            }
+            ReferenceKind::External {
+                value_hz: values,
+                known_deviation: r.known_deviation.clone(),
+            }
+        }
+        RawReferenceType::Analytical => {
+            if r.value_hz.is_some() {
+                return Err(c.fail(
+                    &at("value_hz"),
+                    "given",
+                    "not with type = \"analytical\": the closed form gives the value",
+                ));
+            }
+            let Some(form) = r.closed_form else {
+                return Err(c.fail(
+                    &at("closed_form"),
+                    "missing",
+                    "\"platform-axial-on-s-joints\" or \"platform-twist-on-s-joints\"",
+                ));
+            };
+            let Quantity::Frequency { pose, .. } = quantity else {
+                return Err(c.fail(
+                    &at("quantity"),
+                    "\"work-plane-range\"",
+                    "\"frequency\" for a closed form",
+                ));
+            };
+            if pose.theta_deg != 0.0 {
+                return Err(c.fail(
+                    &at("pose"),
+                    format!(
+                        "(psi {}, theta {}, z {})",
+                        pose.psi_deg, pose.theta_deg, pose.z_mm
+                    ),
+                    "a pose with theta = 0: the closed forms hold at the symmetric home pose",
+                ));
+            }
+            if r.known_deviation.is_some() {
+                return Err(c.fail(
+                    &at("known_deviation"),
+                    "given",
+                    "only with type = \"external\": a closed form of the model must hold",
+                ));
+            }
+            ReferenceKind::Analytical(match form {
+                RawClosedForm::PlatformAxialOnSJoints => ClosedForm::PlatformAxialOnSJoints,
+                RawClosedForm::PlatformTwistOnSJoints => ClosedForm::PlatformTwistOnSJoints,
+            })
+        }
+        RawReferenceType::OtherCode | RawReferenceType::NonRegression => {
+            return Err(c.fail(
+                &at("type"),
+                format!("{:?}", r.kind),
+                "\"analytical\" or \"external\": the other-code rows come from [validation] \
+                 (the twin, at every pose), the non-regression rows from scenarios/golden/ \
+                 (covalid check --bless)",
+            ));
+        }
+    };
+    Ok(Reference {
+        kind,
+        quantity,
+        platform_motion: r.platform_motion.map(|m| match m {
+            RawMotion::X => 0,
+            RawMotion::Y => 1,
+            RawMotion::Z => 2,
+            RawMotion::U => 3,
+            RawMotion::V => 4,
+            RawMotion::W => 5,
+        }),
+        tolerance_pct,
+        tolerance_reason: r.tolerance_reason.trim().to_string(),
+        source: r.source.trim().to_string(),
     })
 }
 

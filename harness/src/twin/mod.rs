@@ -228,8 +228,8 @@ pub struct TwinResult {
     pub twin: LumpedTwin,
     /// Its modes at N, 2N and 4N segments and their extrapolation.
     pub convergence: Convergence,
-    /// The impulse test.
-    pub time: TimeDomain,
+    /// The impulse test (`None` when the scenario asks for the modes alone).
+    pub time: Option<TimeDomain>,
 }
 
 impl TwinResult {
@@ -271,11 +271,11 @@ pub fn run(
     TwinResult {
         twin,
         convergence,
-        time: TimeDomain {
+        time: Some(TimeDomain {
             impulse,
             response,
             modal,
-        },
+        }),
     }
 }
 

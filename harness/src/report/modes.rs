@@ -1,12 +1,13 @@
-//! Machine-readable reports (the `--json` outputs), as serde types. Units are in the key names.
+//! `covalid modes --json`: the FE model's modes at one pose.
 
 use covalid_model::{Analysis, BeamTheory, modal::platform_kinetic_split};
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::scenario::{PoseSpec, Scenario};
 
 /// A pose with the quantities that follow from it (Eq. 3).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct PoseReport {
     pub psi_deg: f64,
     pub theta_deg: f64,
@@ -22,7 +23,7 @@ pub struct PoseReport {
 }
 
 /// Where each limb stands at the pose.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct LimbReport {
     pub limb: usize,
     /// Distance between the S- and R-joint centres.
@@ -32,7 +33,7 @@ pub struct LimbReport {
 }
 
 /// Shares of a mode's peak kinetic energy.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct KineticShares {
     pub platform: f64,
     /// Limb bodies 1 to 3, each with its lumped joint and motor masses.
@@ -43,7 +44,7 @@ pub struct KineticShares {
 }
 
 /// Shares of a mode's strain energy.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct StrainShares {
     pub limb_bodies: [f64; 3],
     pub s_joints: [f64; 3],
@@ -51,7 +52,7 @@ pub struct StrainShares {
 }
 
 /// One mode.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct ModeReport {
     /// 1-based, ascending frequency.
     pub mode: usize,
@@ -64,8 +65,10 @@ pub struct ModeReport {
 }
 
 /// `covalid modes --json`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct ModesReport {
+    /// The JSON layout's version ([`super::SCHEMA_VERSION`]).
+    pub schema_version: u32,
     pub scenario: String,
     pub scenario_source: String,
     pub covalid_version: &'static str,
@@ -127,6 +130,7 @@ impl ModesReport {
             .collect();
         let params = &scenario.params;
         Self {
+            schema_version: super::SCHEMA_VERSION,
             scenario: scenario.name.clone(),
             scenario_source: scenario.source.to_string(),
             covalid_version: env!("CARGO_PKG_VERSION"),
