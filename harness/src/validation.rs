@@ -21,6 +21,9 @@ pub enum ValidationError {
     /// The twin refused.
     #[error("the twin: {0}")]
     Twin(#[from] TwinError),
+    /// The twin's settings ask for more work or memory than one pose may take.
+    #[error("{0}")]
+    Budget(String),
     /// The scenario's time step is too large for its stiffest spring.
     #[error(
         "twin.dt_s is too large for the twin's stiffest spring, {}: its local frequency \
@@ -46,6 +49,16 @@ pub struct PoseValidation {
     /// The comparison.
     pub verdict: Verdict,
 }
+
+/// Largest rapier work one impulse test may ask for, counted as steps x substeps x (bodies +
+/// springs). The prototype's default run is 2013 x 32 x 70 = 4.5e6 (about 1.3 s here); 5e8,
+/// about a hundred times that, is two to three minutes.
+pub const MAX_TWIN_WORK: f64 = 5e8;
+
+/// Largest samples x bodies one impulse test may record: each sample keeps 12 numbers a body
+/// (its velocities, displacement and rotation), so 2e6 is about 200 MB. The prototype's run
+/// records 671 x 34 = 2.3e4.
+pub const MAX_TWIN_SAMPLES: f64 = 2e6;
 
 /// Largest sample interval as a fraction of the period of the highest mode compared: 10
 /// samples a period keeps the spectrum's band of interest far below Nyquist.
@@ -89,6 +102,38 @@ pub fn resolve_config(
         stiffness_damping_s: 2.0 * spec.damping_ratio / omega_1,
     };
     twin::check_step(&stiffest, &sim, bound).map_err(ValidationError::Step)?;
+    let given = |field: &str, v: Option<f64>| {
+        format!(
+            "{field} = {}",
+            v.map_or_else(|| "(derived)".to_string(), crate::scenario::num)
+        )
+    };
+    let steps = (duration_s / dt_s).ceil();
+    let work = steps * substeps as f64 * (twin.bodies.len() + twin.springs.len()) as f64;
+    if !(work <= MAX_TWIN_WORK) {
+        return Err(ValidationError::Budget(format!(
+            "{}, {} (dt {dt_s:.3e} s) and twin.substeps = {substeps} ask for {steps:.3e} steps x \
+             {substeps} substeps x {} bodies and springs = {work:.3e} units of rapier work; \
+             allowed at most {MAX_TWIN_WORK:e} (two to three minutes here): shorten the \
+             duration or lengthen the step",
+            given("twin.duration_s", spec.duration_s),
+            given("twin.dt_s", spec.dt_s),
+            twin.bodies.len() + twin.springs.len()
+        )));
+    }
+    let samples = sim.samples() as f64 * twin.bodies.len() as f64;
+    if !(samples <= MAX_TWIN_SAMPLES) {
+        return Err(ValidationError::Budget(format!(
+            "{} with {} (sample rate {:.3e} Hz) records {:.3e} samples x {} bodies = \
+             {samples:.3e}; allowed at most {MAX_TWIN_SAMPLES:e} (about 200 MB): lower the \
+             sample rate or shorten the duration",
+            given("twin.duration_s", spec.duration_s),
+            given("twin.sample_rate_hz", spec.sample_rate_hz),
+            sim.sample_rate_hz(),
+            sim.samples() as f64,
+            twin.bodies.len()
+        )));
+    }
     Ok(TwinConfig {
         segments_per_limb: spec.segments_per_limb,
         sim,

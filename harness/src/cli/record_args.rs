@@ -84,10 +84,17 @@ pub fn record_with(
     f: impl FnOnce(&rerun::RecordingStream) -> anyhow::Result<()>,
 ) -> Result<(), Failure> {
     let Some(sink) = sink else { return Ok(()) };
-    let rec = record::open(&sink, name).map_err(Failure::internal)?;
-    f(&rec).map_err(Failure::internal)?;
+    // A viewer that cannot be started or reached is what the flags asked for: bad input. A
+    // file that cannot be written after its folder was checked is not.
+    let classify = |e: anyhow::Error| match sink {
+        Sink::File(_) => Failure::internal(e),
+        Sink::Connect(_) => Failure::input(e.context("--connect")),
+        Sink::Spawn => Failure::input(e.context("--spawn")),
+    };
+    let rec = record::open(&sink, name).map_err(classify)?;
+    f(&rec).map_err(classify)?;
     rec.flush_blocking()
-        .map_err(|e| Failure::internal(anyhow::anyhow!("{e}")))?;
+        .map_err(|e| classify(anyhow::anyhow!("{e}")))?;
     drop(rec);
     match sink {
         Sink::File(p) => eprintln!("recording: {}", p.display()),

@@ -56,6 +56,7 @@ impl Default for RunArgs {
 pub fn failure(e: ValidationError) -> Failure {
     match e {
         ValidationError::Step(_)
+        | ValidationError::Budget(_)
         | ValidationError::Model(covalid_model::ModelError::Unreachable { .. })
         | ValidationError::Twin(TwinError::Unreachable { .. }) => Failure::input(e),
         other => Failure::internal(other),

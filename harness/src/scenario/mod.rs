@@ -12,7 +12,7 @@ use covalid_model::{
     reach::{ReachChecker, ReachRules, StrokeRule, Workspace},
 };
 
-pub use validate::PoseSpec;
+pub use validate::{PLAUSIBLE, PoseSpec, num, plausible_range};
 
 /// The built-in default scenario: the paper's prototype (spec §7). The committed
 /// `scenarios/a3-prototype.toml` *is* this text, so the two cannot drift apart.
@@ -248,8 +248,12 @@ pub enum ScenarioError {
     },
     /// No scenario of that name or path.
     #[error(
-        "scenario '{name}' not found: it is not a file, not a built-in ({builtins}), \
-         and there is no scenarios/{name}.toml"
+        "scenario '{name}' not found: {}",
+        if name.contains(['/', '\\']) || name.ends_with(".toml") {
+            "there is no such file".to_string()
+        } else {
+            format!("it is not a file, not a built-in ({builtins}), and there is no scenarios/{name}.toml")
+        }
     )]
     NotFound {
         /// What was asked for.

@@ -113,6 +113,16 @@ pub const PLAUSIBLE: &[(&str, f64, f64, &str)] = &[
     ),
 ];
 
+/// A number as messages show it: plain between 1e-3 and 1e6, in exponent form beyond (so that
+/// 1e300 does not print three hundred digits).
+pub fn num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-3..1e6).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// The plausible range of `field`, if it has one.
 pub fn plausible_range(field: &str) -> Option<(f64, f64, &'static str)> {
     PLAUSIBLE.iter().find_map(|&(pattern, lo, hi, why)| {
@@ -145,15 +155,19 @@ impl Checker<'_> {
             } else {
                 Err(self.fail(
                     field,
-                    v,
-                    &format!("a number greater than {lo:e} and at most {hi:e}: {why}"),
+                    num(v),
+                    &format!(
+                        "a number greater than {} and at most {}: {why}",
+                        num(lo),
+                        num(hi)
+                    ),
                 ))
             };
         }
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(self.fail(field, v, "a finite number > 0"))
+            Err(self.fail(field, num(v), "a finite number > 0"))
         }
     }
 
