@@ -1,7 +1,7 @@
 //! The twin's own modal analysis: its rigid-body mass matrix and spring stiffness linearised at
 //! the pose, the locked (shear) axes eliminated by Gauss-Jordan reduction of their constraint
 //! rows, and nalgebra's dense symmetric eigensolver (implicit QR) on the problem reduced
-//! through the Cholesky factor of the mass matrix. This separates the discretisation gap (twin
+//! through the Cholesky factor of its stiffness. This separates the discretisation gap (twin
 //! eigen vs FE) from the integration and extraction gap (twin FFT vs twin eigen).
 //!
 //! DOFs: per body (in [`LumpedTwin::bodies`] order) the displacement of its centre of mass and
@@ -187,46 +187,46 @@ impl LinearTwin {
     /// The lowest `count` modes of the constrained twin; shapes in the full body DOFs.
     ///
     /// The reduced problem K_r y = omega^2 M_r y (K_r = T^T K T, M_r = T^T M T) is turned into
-    /// a standard one through M_r = L L^T: A = L^-1 K_r L^-T, whose eigenvalues are omega^2
-    /// (absolute error eps ||A||: below 1e-7 relative on the lowest modes even at 40 segments a
-    /// limb, where the stiffest spring's omega^2 is about 1e8 times the first).
+    /// a standard one through the stiffness factor, K_r = L L^T: B = L^-1 M_r L^-T has the
+    /// eigenvalues 1 / omega^2, so the lowest modes are B's largest and keep the relative
+    /// accuracy of the symmetric QR (absolute error eps ||B||, ||B|| = 1 / omega_1^2). Through
+    /// the mass factor instead, the lowest would carry eps omega_max^2 / omega_1^2: 2e-16 x 2e11
+    /// = 4e-5 for the soft-joint analytical scenario at 40 segments a limb, measured as
+    /// golden values moving by 3e-7 when only the order of operations changed.
     pub fn modes(&self, count: usize) -> Result<TwinModes, TwinError> {
         let t = &self.basis;
-        let kt = &self.stiffness * t;
-        let mt = &self.mass * t;
-        let k_r = t.transpose() * kt;
-        let m_r = t.transpose() * mt;
+        let k_r = t.transpose() * (&self.stiffness * t);
+        let m_r = t.transpose() * (&self.mass * t);
         let k_r = (&k_r + k_r.transpose()) * 0.5;
         let m_r = (&m_r + m_r.transpose()) * 0.5;
-        let chol = m_r
-            .cholesky()
-            .ok_or(TwinError::NotPositiveDefinite { matrix: "mass" })?;
+        let not_pd = TwinError::NotPositiveDefinite {
+            matrix: "stiffness",
+        };
+        let chol = k_r.cholesky().ok_or(not_pd.clone())?;
         let l = chol.l();
-        let x = l
-            .solve_lower_triangular(&k_r)
-            .ok_or(TwinError::NotPositiveDefinite { matrix: "mass" })?;
-        let a = l
-            .solve_lower_triangular(&x.transpose())
-            .ok_or(TwinError::NotPositiveDefinite { matrix: "mass" })?;
-        let a = (&a + a.transpose()) * 0.5;
-        let eig = a.symmetric_eigen();
+        // L^-1 once, then B by two products (the products run in matrixmultiply's kernels; a
+        // second triangular solve with a full right-hand side would cost as much as both).
+        let l_inv = l
+            .solve_lower_triangular(&DMatrix::identity(l.nrows(), l.nrows()))
+            .ok_or(not_pd)?;
+        let b = &l_inv * m_r * l_inv.transpose();
+        let b = (&b + b.transpose()) * 0.5;
+        let eig = b.symmetric_eigen();
+        // Largest 1 / omega^2 first.
         let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-        order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+        order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
         let count = count.min(order.len());
-        if eig.eigenvalues[order[0]] <= 0.0 {
-            return Err(TwinError::NotPositiveDefinite {
-                matrix: "stiffness",
-            });
+        if eig.eigenvalues[order[count.max(1) - 1]] <= 0.0 {
+            return Err(TwinError::NotPositiveDefinite { matrix: "mass" });
         }
-        let lt = l.transpose();
+        let l_inv_t = l_inv.transpose();
         let mut shapes = DMatrix::zeros(self.mass.nrows(), count);
         let mut frequencies_hz = Vec::with_capacity(count);
         for (j, &i) in order.iter().take(count).enumerate() {
+            let mu = eig.eigenvalues[i];
             let y = eig.eigenvectors.column(i).into_owned();
-            let z = lt
-                .solve_upper_triangular(&y)
-                .ok_or(TwinError::NotPositiveDefinite { matrix: "mass" })?;
-            let mut x: DVector<f64> = t * z;
+            // x = L^-T y has x^T M x = mu; scaled to unit modal mass.
+            let mut x: DVector<f64> = t * (&l_inv_t * y) / mu.sqrt();
             // Sign: the largest entry positive, so shapes compare across runs.
             let big = x
                 .iter()
@@ -236,7 +236,7 @@ impl LinearTwin {
                 x = -x;
             }
             shapes.set_column(j, &x);
-            frequencies_hz.push(eig.eigenvalues[i].sqrt() / std::f64::consts::TAU);
+            frequencies_hz.push(1.0 / (mu.sqrt() * std::f64::consts::TAU));
         }
         Ok(TwinModes {
             frequencies_hz,
