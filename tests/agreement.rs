@@ -131,7 +131,7 @@ fn a_five_hundredths_of_a_percent_frequency_error_in_one_model_fails() {
         );
         for m in &verdict.modes {
             assert!(
-                m.failures.iter().all(|f| f.contains("from FE")),
+                !m.failures.is_empty() && m.failures.iter().all(|f| f.contains("FE vs the twin")),
                 "mode {}: {:?}",
                 m.mode,
                 m.failures

@@ -182,7 +182,9 @@ fn list_row(
         };
         row.difference_pct.push(d);
         let size = d.map_or(f64::INFINITY, f64::abs);
-        if !(size <= 100.0 * tolerance) && worst.is_none_or(|(_, w)| size > w) {
+        // NaN and missing values count as beyond the tolerance.
+        let beyond = size.is_nan() || size > 100.0 * tolerance;
+        if beyond && worst.is_none_or(|(_, w)| size > w) {
             worst = Some((k, size));
         }
     }
@@ -207,7 +209,8 @@ pub fn pose_rows(scenario: &str, golden: Option<&Golden>, now: &GoldenPose) -> V
     let old = golden.and_then(|g| g.poses.iter().find(|p| same_pose(p, &pose)));
     let by = golden.map_or("no golden file", |g| g.blessed_with.as_str());
     let some = |v: &[f64]| v.iter().map(|x| Some(*x)).collect::<Vec<_>>();
-    let lists: [(&str, Option<Vec<Option<f64>>>, Vec<Option<f64>>, f64); 5] = [
+    type List = Vec<Option<f64>>;
+    let lists: [(&str, Option<List>, List, f64); 5] = [
         (
             "FE frequencies",
             old.map(|p| some(&p.fe_hz)),

@@ -110,7 +110,7 @@ pub fn resolve_config(
     };
     let steps = (duration_s / dt_s).ceil();
     let work = steps * substeps as f64 * (twin.bodies.len() + twin.springs.len()) as f64;
-    if !(work <= MAX_TWIN_WORK) {
+    if work.is_nan() || work > MAX_TWIN_WORK {
         return Err(ValidationError::Budget(format!(
             "{}, {} (dt {dt_s:.3e} s) and twin.substeps = {substeps} ask for {steps:.3e} steps x \
              {substeps} substeps x {} bodies and springs = {work:.3e} units of rapier work; \
@@ -122,7 +122,7 @@ pub fn resolve_config(
         )));
     }
     let samples = sim.samples() as f64 * twin.bodies.len() as f64;
-    if !(samples <= MAX_TWIN_SAMPLES) {
+    if samples.is_nan() || samples > MAX_TWIN_SAMPLES {
         return Err(ValidationError::Budget(format!(
             "{} with {} (sample rate {:.3e} Hz) records {:.3e} samples x {} bodies = \
              {samples:.3e}; allowed at most {MAX_TWIN_SAMPLES:e} (about 200 MB): lower the \

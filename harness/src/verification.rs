@@ -107,7 +107,7 @@ pub fn reference_value(
     let params = &scenario.params;
     match reference.quantity {
         Quantity::Frequency { pose, mode } => {
-            let fe = analyze(&params, &pose.to_pose(), &ModalParams { modes: mode })
+            let fe = analyze(params, &pose.to_pose(), &ModalParams { modes: mode })
                 .map_err(|e| e.to_string())?;
             let f = fe.modes.frequencies_hz[mode - 1];
             let split = platform_kinetic_split(&fe.assembly, &fe.modes.shape(mode - 1));

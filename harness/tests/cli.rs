@@ -68,8 +68,16 @@ fn no_arguments_runs_the_default_scenario() {
         out.contains("a3-prototype") && out.contains("verdict: agreement"),
         "{out}"
     );
-    let rows = out.lines().filter(|l| l.ends_with("pass")).count();
-    assert_eq!(rows, 6, "{out}");
+    // The mode table's rows start with the mode number; the verification rows below it.
+    let modes = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()) && l.ends_with("pass"))
+        .count();
+    assert_eq!(modes, 6, "{out}");
+    assert!(
+        out.contains("other-code") && out.contains("non-regression"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -204,21 +212,32 @@ fn non_positive_stiffness_is_refused() {
     let text = prototype_with("x_n_per_um = 31.4", "x_n_per_um = -31.4");
     assert_bad_input(
         &run_with_scenario(&text, &[]),
-        &["s_joint.short_axis.x_n_per_um", "-31.4", "> 0"],
+        &[
+            "s_joint.short_axis.x_n_per_um",
+            "-31.4",
+            "greater than 1e-6",
+            "N/um",
+        ],
     );
     let text = prototype_with("z_nm_per_urad = 55.0", "z_nm_per_urad = 0.0");
     assert_bad_input(
         &run_with_scenario(&text, &[]),
-        &["r_joint.rotational.z_nm_per_urad", "> 0"],
+        &["r_joint.rotational.z_nm_per_urad", "greater than"],
     );
 }
 
 #[test]
 fn non_positive_mass_and_length_are_refused() {
     let text = prototype_with("ms_kg = 14.61", "ms_kg = 0.0");
-    assert_bad_input(&run_with_scenario(&text, &[]), &["masses.ms_kg", "> 0"]);
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["masses.ms_kg", "greater than 0"],
+    );
     let text = prototype_with("mc_kg = 0.0", "mc_kg = -1.0");
-    assert_bad_input(&run_with_scenario(&text, &[]), &["masses.mc_kg", ">= 0"]);
+    assert_bad_input(
+        &run_with_scenario(&text, &[]),
+        &["masses.mc_kg", "from 0 to 1e6"],
+    );
     let text = prototype_with("limb_length_mm = 1150.0", "limb_length_mm = -5");
     assert_bad_input(
         &run_with_scenario(&text, &[]),
@@ -344,7 +363,7 @@ fn twin_and_validation_fields_are_checked() {
         &run_with_scenario(&text, &[]),
         &["twin.substeps", "1 to 256"],
     );
-    let text = prototype_with("mac_min = 0.9", "mac_min = 1.5");
+    let text = prototype_with("mac_min = 0.999", "mac_min = 1.5");
     assert_bad_input(
         &run_with_scenario(&text, &[]),
         &["validation.mac_min", "1.5"],
@@ -378,8 +397,16 @@ fn run_json_has_the_documented_fields() {
     assert_eq!(v["scenario"], "a3-prototype");
     assert_eq!(v["pose"]["psi_deg"], 150.0);
     assert_eq!(v["pass"], true);
-    assert!(v["twin"]["dt_s"].as_f64().unwrap() > 0.0);
-    assert!(v["twin"]["stiffest_omega_h"].as_f64().unwrap() <= 1.5);
+    assert_eq!(v["schema_version"], covalid::report::SCHEMA_VERSION);
+    assert!(v["twin"]["time_domain"]["dt_s"].as_f64().unwrap() > 0.0);
+    assert!(
+        v["twin"]["time_domain"]["stiffest_omega_h"]
+            .as_f64()
+            .unwrap()
+            <= 1.5
+    );
+    assert_eq!(v["twin"]["refinements"], serde_json::json!([10, 20, 40]));
+    assert!(!v["rows"].as_array().unwrap().is_empty());
     let modes = v["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 6);
     for m in modes {

@@ -47,8 +47,9 @@ fn run_records_both_models_and_the_verdict() {
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let expected_samples = (report["twin"]["duration_s"].as_f64().unwrap()
-        * report["twin"]["sample_rate_hz"].as_f64().unwrap())
+    let time = &report["twin"]["time_domain"];
+    let expected_samples = (time["duration_s"].as_f64().unwrap()
+        * time["sample_rate_hz"].as_f64().unwrap())
     .round() as usize;
     let rows = rows_per_entity(&rrd);
     for entity in [

@@ -29,6 +29,8 @@ fn free_axis_variant_differs_only_in_the_option() {
     for t in [&mut base, &mut free] {
         t.remove("name");
         t.remove("description");
+        // The paper's Fig. 8 as known deviations, explained per variant.
+        assert!(t.remove("references").is_some());
     }
     let flag = |t: &mut toml::Table| {
         t["r_joint"]

@@ -60,7 +60,7 @@ enum Job {
 }
 
 enum Done {
-    Pose(Result<PoseValidation, ValidationError>, Duration),
+    Pose(Box<Result<PoseValidation, ValidationError>>, Duration),
     Reference(Result<ReferenceValue, String>, Duration),
 }
 
@@ -123,7 +123,7 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
                             .scenario
                             .as_ref()
                             .expect("jobs of loaded scenarios");
-                        Done::Pose(validate_pose(s, pose), t.elapsed())
+                        Done::Pose(Box::new(validate_pose(s, pose)), t.elapsed())
                     }
                     Job::Reference(i, r) => {
                         let s = loaded[*i]
@@ -167,7 +167,7 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
         for (job, result) in results.by_ref().take(s.poses.len() + s.references.len()) {
             match (job, result) {
                 (Job::Pose(k, p), Done::Pose(v, t)) if *k == i => {
-                    poses.push((*p, v));
+                    poses.push((*p, *v));
                     seconds += t.as_secs_f64();
                 }
                 (Job::Reference(k, _), Done::Reference(v, t)) if *k == i => {
@@ -202,7 +202,7 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
             if let Err(e) = v
                 && let Failure::Internal(e) = failure(e.clone())
             {
-                return Err(Failure::Internal(e.context(format!("{file}"))));
+                return Err(Failure::Internal(e.context(file.clone())));
             }
         }
         let golden_poses: Vec<_> = valid.iter().map(|v| verification::golden_pose(v)).collect();

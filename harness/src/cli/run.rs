@@ -191,7 +191,14 @@ fn golden_for(scenario: &Scenario) -> Result<Option<golden::Golden>, Failure> {
 /// (when the scenario has a golden file) and the scenario's references at this pose.
 pub fn rows(scenario: &Scenario, v: &PoseValidation, golden: Option<&golden::Golden>) -> Vec<Row> {
     let mut rows = verification::other_code_rows(scenario, v);
-    if golden.is_some() {
+    // Golden values exist for the scenario's own poses; at any other pose there is nothing to
+    // compare with.
+    let has_pose = golden.is_some_and(|g| {
+        g.poses.iter().any(|p| {
+            p.psi_deg == v.pose.psi_deg && p.theta_deg == v.pose.theta_deg && p.z_mm == v.pose.z_mm
+        })
+    });
+    if has_pose {
         rows.extend(golden::pose_rows(
             &scenario.name,
             golden,

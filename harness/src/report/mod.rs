@@ -32,5 +32,6 @@ pub fn schemas() -> Vec<(&'static str, schemars::Schema)> {
             "sensitivity",
             schemars::schema_for!(sensitivity::SensitivityReport),
         ),
+        ("golden", schemars::schema_for!(crate::golden::Golden)),
     ]
 }

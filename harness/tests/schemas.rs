@@ -1,0 +1,145 @@
+//! JSON a CI can rely on: every `--json` output (and the golden files) has a JSON Schema,
+//! derived from its report type and checked in under `docs/schemas/`; the checked-in schemas
+//! match the types, and every output the binary writes validates against its schema
+//! (draft 2020-12, the `jsonschema` crate). After a deliberate change of a report type,
+//! `COVALID_UPDATE_SCHEMAS=1 cargo test -p covalid --test schemas` rewrites the files.
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::{covalid_in, root};
+
+fn schema_path(name: &str) -> PathBuf {
+    root()
+        .join("docs/schemas")
+        .join(format!("{name}.schema.json"))
+}
+
+#[test]
+fn checked_in_schemas_match_the_report_types() {
+    let update = std::env::var_os("COVALID_UPDATE_SCHEMAS").is_some();
+    let mut stale = Vec::new();
+    for (name, schema) in covalid::report::schemas() {
+        let text = serde_json::to_string_pretty(&schema).unwrap() + "\n";
+        let path = schema_path(name);
+        if update {
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(&path, &text).unwrap();
+        } else if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+            stale.push(path.display().to_string());
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "out of date (COVALID_UPDATE_SCHEMAS=1 cargo test -p covalid --test schemas rewrites \
+         them): {stale:?}"
+    );
+}
+
+fn validate(name: &str, instance: &serde_json::Value) {
+    let schema: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(schema_path(name)).unwrap()).unwrap();
+    let validator = jsonschema::draft202012::new(&schema).expect("the schema compiles");
+    let errors: Vec<String> = validator
+        .iter_errors(instance)
+        .map(|e| format!("{e} at {}", e.instance_path()))
+        .collect();
+    assert!(errors.is_empty(), "{name}: {errors:#?}");
+    assert_eq!(
+        instance["schema_version"],
+        covalid::report::SCHEMA_VERSION,
+        "{name}"
+    );
+}
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let logs = tempfile::tempdir().unwrap();
+    let o = covalid_in(args, logs.path());
+    assert!(
+        o.status.code() == Some(0),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{args:?}: {e}"))
+}
+
+#[test]
+fn every_output_validates_against_its_schema() {
+    let analytical = "scenarios/a3-analytical-soft-s-joints.toml";
+    validate("modes", &json_of(&["modes", "--json", "--no-rrd"]));
+    // Eigen-only, and with the impulse test (two modes keep it short).
+    validate("run", &json_of(&["run", analytical, "--json", "--no-rrd"]));
+    let dir = tempfile::tempdir().unwrap();
+    let two = dir.path().join("two.toml");
+    std::fs::write(
+        &two,
+        std::fs::read_to_string(root().join("scenarios/a3-prototype.toml"))
+            .unwrap()
+            .replace("modes = 6", "modes = 2"),
+    )
+    .unwrap();
+    validate(
+        "run",
+        &json_of(&["run", two.to_str().unwrap(), "--json", "--no-rrd"]),
+    );
+    // A folder with the analytical scenario and its golden values.
+    let folder = tempfile::tempdir().unwrap();
+    std::fs::create_dir(folder.path().join("golden")).unwrap();
+    for (from, to) in [
+        (analytical, "a.toml"),
+        (
+            "scenarios/golden/a3-analytical-soft-s-joints.json",
+            "golden/a.json",
+        ),
+    ] {
+        std::fs::copy(root().join(from), folder.path().join(to)).unwrap();
+    }
+    validate(
+        "check",
+        &json_of(&["check", folder.path().to_str().unwrap(), "--json"]),
+    );
+    validate(
+        "map",
+        &json_of(&["map", "--grid", "5", "--no-files", "--json"]),
+    );
+    validate(
+        "sweep",
+        &json_of(&[
+            "sweep",
+            "--kind",
+            "rb",
+            "--rb-steps",
+            "2",
+            "--grid",
+            "3",
+            "--no-files",
+            "--json",
+        ]),
+    );
+    validate(
+        "sensitivity",
+        &json_of(&["sensitivity", "--json", "--parameter", "section.h1_mm"]),
+    );
+}
+
+/// The committed golden files are golden files.
+#[test]
+fn golden_files_validate() {
+    let schema: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(schema_path("golden")).unwrap()).unwrap();
+    let validator = jsonschema::draft202012::new(&schema).unwrap();
+    let mut count = 0;
+    for entry in std::fs::read_dir(root().join("scenarios/golden")).unwrap() {
+        let path = entry.unwrap().path();
+        let value: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let errors: Vec<String> = validator
+            .iter_errors(&value)
+            .map(|e| e.to_string())
+            .collect();
+        assert!(errors.is_empty(), "{}: {errors:?}", path.display());
+        count += 1;
+    }
+    assert!(count >= 6);
+}
