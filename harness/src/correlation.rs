@@ -203,6 +203,35 @@ pub fn pair(
     }
 }
 
+/// COMAC per coordinate (row) of paired shapes: `a` and `b` hold the pairs as matching
+/// columns. Each `b` column is first scaled onto its `a` partner by the modal scale factor
+/// (a^T b / b^T b), so that sign and size agree; then COMAC_r = (sum_j |a_rj b_rj|)^2 /
+/// (sum_j a_rj^2 sum_j b_rj^2): 1 where the coordinate moves alike in every pair, low where
+/// it disagrees (a misplaced or reversed sensor).
+pub fn comac(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Vec<f64> {
+    let mut scaled = b.clone();
+    for j in 0..b.ncols() {
+        let (x, y) = (a.column(j), b.column(j));
+        let yy = y.dot(&y);
+        let msf = if yy > 0.0 { x.dot(&y) / yy } else { 0.0 };
+        scaled.set_column(j, &(y * msf));
+    }
+    (0..a.nrows())
+        .map(|r| {
+            let num: f64 = (0..a.ncols())
+                .map(|j| (a[(r, j)] * scaled[(r, j)]).abs())
+                .sum();
+            let aa: f64 = (0..a.ncols()).map(|j| a[(r, j)].powi(2)).sum();
+            let bb: f64 = (0..a.ncols()).map(|j| scaled[(r, j)].powi(2)).sum();
+            if aa > 0.0 && bb > 0.0 {
+                num * num / (aa * bb)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -252,6 +281,17 @@ mod tests {
         );
         assert_eq!(p.clusters, vec![0..3]);
         assert_eq!(p.partner, vec![Some(2), Some(0), Some(1)]);
+    }
+
+    /// COMAC is 1 where every pair agrees and drops where one coordinate is reversed.
+    #[test]
+    fn comac_finds_a_reversed_coordinate() {
+        let a = DMatrix::from_row_slice(3, 2, &[1.0, 0.5, 0.5, 1.0, 0.3, -0.7]);
+        let mut b = a.clone() * -2.0;
+        assert!(comac(&a, &b).iter().all(|&c| (c - 1.0).abs() < 1e-12));
+        b[(2, 0)] = -b[(2, 0)];
+        let c = comac(&a, &b);
+        assert!(c[0] > 0.99 && c[2] < 0.8, "{c:?}");
     }
 
     #[test]

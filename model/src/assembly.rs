@@ -169,6 +169,26 @@ impl Assembly {
         }
         lambda.transpose() * beam::interpolate_translation(&local, l, xi)
     }
+
+    /// The small rotation (base frame) of the limb cross-section at arc length `arc_m` under
+    /// `phi`: the element's nodal rotations interpolated linearly (what a sensor mounted off
+    /// the limb's axis turns with; exact at the nodes).
+    pub fn limb_point_rotation(
+        &self,
+        phi: &nalgebra::DVectorView<'_, f64>,
+        limb: usize,
+        arc_m: f64,
+    ) -> Vector3<f64> {
+        let arcs = &self.meshes[limb].node_arc_m;
+        let n = arcs.len() - 1;
+        let e = (0..n).find(|&e| arc_m <= arcs[e + 1]).unwrap_or(n - 1);
+        let xi = ((arc_m - arcs[e]) / (arcs[e + 1] - arcs[e])).clamp(0.0, 1.0);
+        let at = |node: usize| {
+            let first = self.dofs.node(limb, node) + 3;
+            Vector3::new(phi[first], phi[first + 1], phi[first + 2])
+        };
+        at(e) * (1.0 - xi) + at(e + 1) * xi
+    }
 }
 
 /// The element section of the limb body in the element frame (e1 along the limb from A_i

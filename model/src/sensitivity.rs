@@ -212,7 +212,7 @@ fn matrix_derivatives(
     params: &A3Params,
     pose: &Pose,
     parameter: Parameter,
-) -> Result<(DMatrix<f64>, DMatrix<f64>), ModelError> {
+) -> Result<(BlockSum, BlockSum), ModelError> {
     let value = parameter.get(params);
     // Relative step 1e-6: truncation error O(h^2) ~ 1e-12 relative; the rounding of the
     // difference ~ eps / 1e-6 ~ 1e-10 relative. Absolute 1e-6 for a parameter at zero (m_c).
@@ -227,10 +227,60 @@ fn matrix_derivatives(
     parameter.set(&mut minus, value - h);
     let (ap, am) = (assemble(&plus, pose)?, assemble(&minus, pose)?);
     let scale = 1.0 / (2.0 * h);
-    Ok((
-        (ap.stiffness - am.stiffness) * scale,
-        (ap.mass - am.mass) * scale,
-    ))
+    // The difference block by block where both assemblies have the same blocks on the same
+    // DOFs (always, but for a geometry step that moves a mesh node across a rounding of the
+    // AB split): only the blocks the parameter reaches survive, so a joint stiffness costs a
+    // few 9 x 9 blocks instead of two dense matrices.
+    let aligned = ap.contributions.len() == am.contributions.len()
+        && ap
+            .contributions
+            .iter()
+            .zip(&am.contributions)
+            .all(|(x, y)| x.kind == y.kind && x.dofs == y.dofs);
+    if !aligned {
+        let all: Vec<usize> = (0..ap.dofs.len()).collect();
+        return Ok((
+            BlockSum {
+                blocks: vec![(all.clone(), (ap.stiffness - am.stiffness) * scale)],
+            },
+            BlockSum {
+                blocks: vec![(all, (ap.mass - am.mass) * scale)],
+            },
+        ));
+    }
+    let (mut dk, mut dm) = (BlockSum::default(), BlockSum::default());
+    for (x, y) in ap.contributions.iter().zip(&am.contributions) {
+        let d = (&x.matrix - &y.matrix) * scale;
+        if d.iter().all(|v| *v == 0.0) {
+            continue;
+        }
+        let target = match x.kind {
+            crate::assembly::MatrixKind::Stiffness => &mut dk,
+            crate::assembly::MatrixKind::Mass => &mut dm,
+        };
+        target.blocks.push((x.dofs.clone(), d));
+    }
+    Ok((dk, dm))
+}
+
+/// A matrix given as a sum of blocks on global DOFs (a matrix derivative: only the blocks a
+/// parameter reaches).
+#[derive(Debug, Clone, Default)]
+struct BlockSum {
+    blocks: Vec<(Vec<usize>, DMatrix<f64>)>,
+}
+
+impl BlockSum {
+    /// x^T A x.
+    fn quadratic(&self, x: &nalgebra::DVectorView<'_, f64>) -> f64 {
+        self.blocks
+            .iter()
+            .map(|(dofs, m)| {
+                let local = DVector::from_iterator(dofs.len(), dofs.iter().map(|&d| x[d]));
+                local.dot(&(m * &local))
+            })
+            .sum()
+    }
 }
 
 /// Eq. 15 for one mode: df/dv, Hz per SI unit, of the mode with shape `phi` (any scaling)
@@ -264,7 +314,13 @@ pub fn frequency_sensitivities(
         .map(|&parameter| {
             let (dk, dm) = matrix_derivatives(params, pose, parameter)?;
             let dfreq_hz = (0..solution.len())
-                .map(|j| eq15(&solution.shape(j), solution.eigenvalues[j], mass, &dk, &dm))
+                .map(|j| {
+                    let phi = solution.shapes.column(j);
+                    let lambda = solution.eigenvalues[j];
+                    let eta = phi.dot(&(mass * phi));
+                    (dk.quadratic(&phi) - lambda * dm.quadratic(&phi))
+                        / (4.0 * std::f64::consts::PI * eta * lambda.sqrt())
+                })
                 .collect();
             Ok(Sensitivity {
                 parameter,
@@ -358,6 +414,17 @@ pub fn sensitivity_table(
     modes: usize,
     parameters: &[Parameter],
 ) -> Result<SensitivityTable, ModelError> {
+    sensitivity_analysis(params, pose, modes, parameters).map(|(table, _, _)| table)
+}
+
+/// [`sensitivity_table`], with the assembly and the modal solution it was computed from (its
+/// shapes, for a caller that also needs them: model updating pairs modes by shape).
+pub fn sensitivity_analysis(
+    params: &A3Params,
+    pose: &Pose,
+    modes: usize,
+    parameters: &[Parameter],
+) -> Result<(SensitivityTable, crate::Assembly, ModalSolution), ModelError> {
     if modes == 0 {
         return Err(ModelError::InvalidParameter {
             name: "modes",
@@ -400,6 +467,13 @@ pub fn sensitivity_table(
         .iter()
         .map(|c| f[c.clone()].iter().sum::<f64>() / c.len() as f64)
         .collect();
+    // Eq. 15's modal masses, once a mode (they do not depend on the parameter).
+    let etas: Vec<f64> = (0..solution.shapes.ncols())
+        .map(|k| {
+            let phi = solution.shapes.column(k);
+            phi.dot(&(&assembly.mass * phi))
+        })
+        .collect();
     let sensitivities = parameters
         .iter()
         .map(|&parameter| {
@@ -409,13 +483,17 @@ pub fn sensitivity_table(
                 // A cluster's later modes repeat the value of its first.
                 let value = match j.checked_sub(1).map(|i| &clusters[i]) {
                     Some(previous) if previous == c => dfreq_hz[j - 1],
-                    _ => cluster_mean_dfreq(
-                        &solution.shapes.columns(c.start, c.len()).into_owned(),
-                        &solution.eigenvalues[c.clone()],
-                        &assembly.mass,
-                        &dk,
-                        &dm,
-                    ),
+                    _ => {
+                        c.clone()
+                            .map(|k| {
+                                let phi = solution.shapes.column(k);
+                                let lambda = solution.eigenvalues[k];
+                                (dk.quadratic(&phi) - lambda * dm.quadratic(&phi))
+                                    / (4.0 * std::f64::consts::PI * etas[k] * lambda.sqrt())
+                            })
+                            .sum::<f64>()
+                            / c.len() as f64
+                    }
                 };
                 dfreq_hz.push(value);
             }
@@ -426,13 +504,14 @@ pub fn sensitivity_table(
             })
         })
         .collect::<Result<Vec<_>, ModelError>>()?;
-    Ok(SensitivityTable {
+    let table = SensitivityTable {
         frequencies_hz: f[..modes].to_vec(),
         degenerate: clusters.iter().map(|c| c.len() > 1).collect(),
         clusters,
         cluster_mean_hz,
         sensitivities,
-    })
+    };
+    Ok((table, assembly, solution))
 }
 
 #[cfg(test)]

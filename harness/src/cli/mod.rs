@@ -4,12 +4,16 @@
 //! scenario, pose, paths), 3 an internal failure (a bug, or a solver that did not converge).
 
 mod check;
+mod correlate;
 mod map;
+mod measure;
+mod measured_args;
 mod modes;
 mod record_args;
 pub mod run;
 mod sensitivity;
 mod sweep;
+mod update;
 
 use std::process::ExitCode;
 
@@ -64,6 +68,12 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Eq. 15 sensitivities of the lowest frequencies to every scalar scenario parameter.
     Sensitivity(sensitivity::SensitivityArgs),
+    /// The FE model against measured modes: pairing, MAC, COMAC, the sensors' autoMAC.
+    Correlate(correlate::CorrelateArgs),
+    /// Bayesian updating of uncertain parameters from measured modes at several poses.
+    Update(update::UpdateArgs),
+    /// A virtual test on the twin: its frequencies (and shapes at sensors) as measured files.
+    Measure(measure::MeasureArgs),
 }
 
 /// Run the command line; the process's exit code.
@@ -76,6 +86,9 @@ pub fn main() -> ExitCode {
         Some(Command::Map(args)) => map::run(&args),
         Some(Command::Sweep(args)) => sweep::run(&args),
         Some(Command::Sensitivity(args)) => sensitivity::run(&args),
+        Some(Command::Correlate(args)) => correlate::run(&args),
+        Some(Command::Update(args)) => update::run(&args),
+        Some(Command::Measure(args)) => measure::run(&args),
         None => run::run(&run::RunArgs::default()),
     };
     match result {

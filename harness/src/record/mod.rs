@@ -18,7 +18,9 @@
 //!   `metadata/version`.
 
 mod maps;
+mod updating;
 pub use maps::{MAP_RELIEF, SWEEP_BOX, record_map, record_sweep};
+pub use updating::{record_correlation, record_update};
 
 use std::path::{Path, PathBuf};
 
@@ -554,9 +556,13 @@ pub fn record_modes(
 /// folder `COVALID_LOGS_DIR` names (default `logs`), with `-2`, `-3`, ... added so that a run
 /// never replaces an earlier recording.
 pub fn default_path(scenario: &str, psi: f64, theta: f64, z: f64) -> PathBuf {
+    default_path_named(&format!("{scenario}-psi{psi}-theta{theta}-z{z}"))
+}
+
+/// `<logs>/<stem>.rrd`, with `-2`, `-3`, ... added so that it replaces nothing.
+pub fn default_path_named(stem: &str) -> PathBuf {
     let dir =
         std::env::var_os("COVALID_LOGS_DIR").map_or_else(|| PathBuf::from("logs"), PathBuf::from);
-    let stem = format!("{scenario}-psi{psi}-theta{theta}-z{z}");
     let first = dir.join(format!("{stem}.rrd"));
     if !first.exists() {
         return first;

@@ -5,11 +5,13 @@
 //! or when an output does not validate.
 
 pub mod check;
+pub mod correlate;
 pub mod map;
 pub mod modes;
 pub mod run;
 pub mod sensitivity;
 pub mod sweep;
+pub mod update;
 pub mod verdict;
 
 pub use modes::*;
@@ -32,6 +34,11 @@ pub fn schemas() -> Vec<(&'static str, schemars::Schema)> {
             "sensitivity",
             schemars::schema_for!(sensitivity::SensitivityReport),
         ),
+        (
+            "correlate",
+            schemars::schema_for!(correlate::CorrelateReport),
+        ),
+        ("update", schemars::schema_for!(update::UpdateReport)),
         ("golden", schemars::schema_for!(crate::golden::Golden)),
     ]
 }

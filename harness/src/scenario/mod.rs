@@ -68,8 +68,29 @@ pub struct Scenario {
     pub time_domain: bool,
     /// The analytical and external references (`[[references]]`).
     pub references: Vec<Reference>,
+    /// Model updating's priors (`[updating]`).
+    pub updating: UpdatingSpec,
     /// The reachability rules of maps (`[reach]`; defaults when absent).
     pub reach: ReachRules,
+}
+
+/// Model updating's priors: a default relative standard deviation and per-parameter ones.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UpdatingSpec {
+    /// The prior relative standard deviation of every parameter not listed below.
+    pub prior_relative_std: f64,
+    /// Parameters with their own.
+    pub priors: Vec<(covalid_model::sensitivity::Parameter, f64)>,
+}
+
+impl UpdatingSpec {
+    /// The prior relative standard deviation of `p`.
+    pub fn relative_std(&self, p: covalid_model::sensitivity::Parameter) -> f64 {
+        self.priors
+            .iter()
+            .find(|(q, _)| *q == p)
+            .map_or(self.prior_relative_std, |(_, r)| *r)
+    }
 }
 
 /// A closed form of the machine the harness evaluates (`crate::analytical`).

@@ -32,6 +32,9 @@ pub struct RawScenario {
     /// Poses the scenario is checked at; the home pose (0, 0, h_max) when absent.
     #[serde(default)]
     pub poses: Vec<RawPose>,
+    /// Priors of model updating (`covalid update`).
+    #[serde(default)]
+    pub updating: RawUpdating,
     /// Reference values the check compares with (analytical and external; the other-code rows
     /// come from `[validation]`, the non-regression rows from `scenarios/golden/`).
     #[serde(default)]
@@ -328,4 +331,32 @@ pub struct RawReach {
     pub platform_thickness_mm: Option<f64>,
     pub base_thickness_mm: Option<f64>,
     pub min_gap_mm: Option<f64>,
+}
+
+/// Model updating's priors: every parameter's median is the scenario's value, its relative
+/// standard deviation `prior_relative_std`, or the one `[[updating.prior]]` gives it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawUpdating {
+    pub prior_relative_std: f64,
+    pub prior: Vec<RawPrior>,
+}
+
+impl Default for RawUpdating {
+    fn default() -> Self {
+        Self {
+            prior_relative_std: 0.3,
+            prior: Vec::new(),
+        }
+    }
+}
+
+/// One parameter's own prior spread.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPrior {
+    /// The scenario field, e.g. `r_joint.rotational.x_nm_per_urad`.
+    pub field: String,
+    /// Its prior relative standard deviation.
+    pub relative_std: f64,
 }

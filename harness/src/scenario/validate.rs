@@ -456,11 +456,53 @@ pub(super) fn validate(
         .enumerate()
         .map(|(i, r)| reference(&c, r, i, &params, poses[0], (h_max_m * 1e3, theta_max_deg)))
         .collect::<Result<Vec<_>, _>>()?;
+    let u = &raw.updating;
+    let spread = |field: &str, r: f64| {
+        if r.is_finite() && r > 0.0 && r <= 10.0 {
+            Ok(r)
+        } else {
+            Err(c.fail(
+                field,
+                num(r),
+                "a relative standard deviation greater than 0 and at most 10 (a prior spread \
+                 of up to a factor of 11)",
+            ))
+        }
+    };
+    let mut priors = Vec::with_capacity(u.prior.len());
+    for (i, p) in u.prior.iter().enumerate() {
+        let at = format!("updating.prior[{i}]");
+        let parameter =
+            crate::fields::select(std::slice::from_ref(&p.field), &format!("{at}.field")).map_err(
+                |e| ScenarioError::Invalid {
+                    origin: origin.clone(),
+                    field: format!("{at}.field"),
+                    value: format!("{:?}", p.field),
+                    allowed: e,
+                },
+            )?[0];
+        if priors.iter().any(|(q, _)| *q == parameter) {
+            return Err(c.fail(
+                &format!("{at}.field"),
+                format!("{:?}", p.field),
+                "each field once",
+            ));
+        }
+        priors.push((
+            parameter,
+            spread(&format!("{at}.relative_std"), p.relative_std)?,
+        ));
+    }
+    let updating = super::UpdatingSpec {
+        prior_relative_std: spread("updating.prior_relative_std", u.prior_relative_std)?,
+        priors,
+    };
     Ok(Scenario {
         twin,
         tolerances,
         time_domain: v.time_domain,
         references,
+        updating,
         reach,
         name: raw.name,
         description: raw.description,

@@ -1,0 +1,233 @@
+//! `covalid correlate [SCENARIO] --measured FILE [--sensors FILE --shapes FILE | --uff FILE]`:
+//! the FE model against measured modes, pose by pose (see [`crate::correlate`]).
+
+use super::out;
+use std::{fmt::Write as _, process::ExitCode};
+
+use anyhow::Context;
+
+use super::{
+    Failure,
+    measured_args::MeasuredArgs,
+    record_args::{RecordArgs, record_with},
+};
+use crate::{
+    correlate::{PairingSettings, PoseCorrelation, correlate},
+    measured::Measurements,
+    report::{
+        SCHEMA_VERSION,
+        correlate::{CorrelateReport, PairReport, PoseCorrelationReport, SensorComac},
+    },
+    scenario,
+};
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct CorrelateArgs {
+    /// Scenario: a built-in name, a TOML file, or a name under ./scenarios/.
+    #[arg(default_value = "a3-prototype")]
+    pub scenario: String,
+    #[command(flatten)]
+    pub measured: MeasuredArgs,
+    /// Relative half-width of the window a measured mode pairs within, percent.
+    #[arg(long, value_name = "PCT", default_value_t = 25.0)]
+    pub window: f64,
+    /// Print one JSON object instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub record: RecordArgs,
+}
+
+fn matrix(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+/// The JSON report of a correlation.
+pub fn report(
+    scenario: &str,
+    measured: &str,
+    m: &Measurements,
+    poses: &[PoseCorrelation],
+) -> CorrelateReport {
+    CorrelateReport {
+        schema_version: SCHEMA_VERSION,
+        scenario: scenario.to_string(),
+        measured: measured.to_string(),
+        sensors: m.sensors.iter().map(|s| s.name.clone()).collect(),
+        poses: poses
+            .iter()
+            .map(|p| PoseCorrelationReport {
+                pose: p.pose,
+                paired_by: if p.by_shape { "shape" } else { "frequency" }.into(),
+                fe_hz: p.fe_hz.clone(),
+                pairs: p
+                    .pairs
+                    .iter()
+                    .map(|x| PairReport {
+                        measured_mode: x.measured.mode,
+                        measured_hz: x.measured.frequency_hz,
+                        std_hz: x.measured.std_hz,
+                        fe_mode: x.fe_mode.map(|j| j + 1),
+                        fe_hz: x.fe_hz,
+                        difference_pct: x.difference_pct,
+                        normalised: x
+                            .fe_hz
+                            .map(|f| (f - x.measured.frequency_hz) / x.measured.std_hz),
+                        mac: x.mac,
+                        ambiguous_with: x.ambiguous_with.iter().map(|j| j + 1).collect(),
+                    })
+                    .collect(),
+                mac_matrix: p.mac.as_ref().map(matrix),
+                comac: p.comac.as_ref().map(|c| {
+                    m.sensors
+                        .iter()
+                        .zip(c)
+                        .map(|(s, v)| SensorComac {
+                            sensor: s.name.clone(),
+                            comac: *v,
+                        })
+                        .collect()
+                }),
+                automac: p.automac.as_ref().map(matrix),
+                worst_automac: p.worst_automac().map(|(v, i, j)| (v, i + 1, j + 1)),
+            })
+            .collect(),
+    }
+}
+
+/// The tables for people (also the recording's summary).
+pub fn tables(r: &CorrelateReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: correlation with {} ({} poses; {})",
+        r.scenario,
+        r.measured,
+        r.poses.len(),
+        if r.sensors.is_empty() {
+            "frequencies only".to_string()
+        } else {
+            format!("{} sensors", r.sensors.len())
+        }
+    );
+    for p in &r.poses {
+        let _ = writeln!(
+            s,
+            "\n== psi {} deg, theta {} deg, z {} mm: paired by {}",
+            p.pose.psi_deg, p.pose.theta_deg, p.pose.z_mm, p.paired_by
+        );
+        let _ = writeln!(
+            s,
+            "{:>5} {:>11} {:>8} {:>4} {:>11} {:>9} {:>9} {:>7}  note",
+            "meas", "f meas Hz", "std Hz", "FE", "f FE Hz", "diff %", "diff/std", "MAC"
+        );
+        for x in &p.pairs {
+            let opt = |v: Option<f64>, w: usize, d: usize| {
+                v.map_or(format!("{:>w$}", "-"), |v| format!("{v:>w$.d$}"))
+            };
+            let note = if x.fe_mode.is_none() {
+                "no FE mode within the window".to_string()
+            } else if !x.ambiguous_with.is_empty() {
+                format!(
+                    "frequency alone cannot tell FE mode {} from {:?}",
+                    x.fe_mode.unwrap_or(0),
+                    x.ambiguous_with
+                )
+            } else {
+                String::new()
+            };
+            let _ = writeln!(
+                s,
+                "{:>5} {:>11.4} {:>8.4} {:>4} {} {} {} {}  {note}",
+                x.measured_mode,
+                x.measured_hz,
+                x.std_hz,
+                x.fe_mode.map_or("-".into(), |j| j.to_string()),
+                opt(x.fe_hz, 11, 4),
+                opt(x.difference_pct, 9, 3),
+                opt(x.normalised, 9, 2),
+                opt(x.mac, 7, 4),
+            );
+        }
+        if let Some(mac) = &p.mac_matrix {
+            let _ = writeln!(
+                s,
+                "MAC (measured modes as rows, FE modes 1 to {}):",
+                p.fe_hz.len()
+            );
+            for (i, row) in mac.iter().enumerate() {
+                let cells: Vec<String> = row.iter().map(|v| format!("{v:.2}")).collect();
+                let _ = writeln!(s, "  {:>3}: {}", i + 1, cells.join(" "));
+            }
+        }
+        if let Some(c) = &p.comac {
+            let cells: Vec<String> = c
+                .iter()
+                .map(|x| format!("{} {:.3}", x.sensor, x.comac))
+                .collect();
+            let _ = writeln!(s, "COMAC: {}", cells.join(", "));
+        }
+        if let Some((v, i, j)) = p.worst_automac {
+            let _ = writeln!(
+                s,
+                "autoMAC of the paired FE modes at these sensors: largest {v:.3} (modes {i} and \
+                 {j}){}",
+                if v > 0.3 {
+                    ": these sensors hardly tell them apart"
+                } else {
+                    ": the sensors tell them apart"
+                }
+            );
+        }
+    }
+    s
+}
+
+pub fn run(args: &CorrelateArgs) -> Result<ExitCode, Failure> {
+    let scenario = scenario::load(&args.scenario).map_err(Failure::input)?;
+    if !(args.window.is_finite() && args.window > 0.0 && args.window <= 100.0) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--window = {}: not allowed: a percentage greater than 0 and at most 100",
+            args.window
+        )));
+    }
+    let measurements = args.measured.load(&scenario)?;
+    let sink = args
+        .record
+        .sink_or(|| crate::record::default_path_named(&format!("{}-correlate", scenario.name)))?;
+    let settings = PairingSettings {
+        window: args.window / 100.0,
+        ..PairingSettings::default()
+    };
+    let poses = correlate(&scenario.params, &measurements, &settings).map_err(|(p, e)| {
+        let msg = anyhow::anyhow!(
+            "at measured pose (psi {} deg, theta {} deg, z {} mm): {e}",
+            p.psi_deg,
+            p.theta_deg,
+            p.z_mm
+        );
+        match e {
+            covalid_model::ModelError::Unreachable { .. } => Failure::input(msg),
+            _ => Failure::internal(msg),
+        }
+    })?;
+    let r = report(
+        &scenario.name,
+        &args.measured.measured.display().to_string(),
+        &measurements,
+        &poses,
+    );
+    let text = tables(&r);
+    if args.json {
+        let json = serde_json::to_string_pretty(&r)
+            .context("serialising the report")
+            .map_err(Failure::internal)?;
+        super::emit(&(json + "\n"))?;
+    } else {
+        out!("{text}");
+    }
+    record_with(sink, &scenario.name, |rec| {
+        crate::record::record_correlation(rec, &r, &format!("```\n{text}\n```"))
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
