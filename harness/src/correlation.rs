@@ -205,9 +205,12 @@ pub fn pair(
 
 /// COMAC per coordinate (row) of paired shapes: `a` and `b` hold the pairs as matching
 /// columns. Each `b` column is first scaled onto its `a` partner by the modal scale factor
-/// (a^T b / b^T b), so that sign and size agree; then COMAC_r = (sum_j |a_rj b_rj|)^2 /
+/// (a^T b / b^T b), so that sign and size agree; then COMAC_r = max(0, sum_j a_rj b_rj)^2 /
 /// (sum_j a_rj^2 sum_j b_rj^2): 1 where the coordinate moves alike in every pair, low where
-/// it disagrees (a misplaced or reversed sensor).
+/// it disagrees (a misplaced sensor), 0 where it moves against its partner in every pair (a
+/// reversed sensor). The sum is signed on purpose: the textbook form with |a_rj b_rj| cannot
+/// see a reversed sensor at all, and after the scale factor has aligned each pair the signs
+/// carry exactly that information.
 pub fn comac(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Vec<f64> {
     let mut scaled = b.clone();
     for j in 0..b.ncols() {
@@ -219,8 +222,9 @@ pub fn comac(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Vec<f64> {
     (0..a.nrows())
         .map(|r| {
             let num: f64 = (0..a.ncols())
-                .map(|j| (a[(r, j)] * scaled[(r, j)]).abs())
-                .sum();
+                .map(|j| a[(r, j)] * scaled[(r, j)])
+                .sum::<f64>()
+                .max(0.0);
             let aa: f64 = (0..a.ncols()).map(|j| a[(r, j)].powi(2)).sum();
             let bb: f64 = (0..a.ncols()).map(|j| scaled[(r, j)].powi(2)).sum();
             if aa > 0.0 && bb > 0.0 {
@@ -291,7 +295,12 @@ mod tests {
         assert!(comac(&a, &b).iter().all(|&c| (c - 1.0).abs() < 1e-12));
         b[(2, 0)] = -b[(2, 0)];
         let c = comac(&a, &b);
+        // Row 0 only feels the changed scale factor of mode 0 (0.9964); row 2 loses
+        // (0.4^2 / 0.58^2 = 0.48).
         assert!(c[0] > 0.99 && c[2] < 0.8, "{c:?}");
+        // A sensor wired backwards reverses its coordinate in every mode.
+        b[(2, 1)] = -b[(2, 1)];
+        assert_eq!(comac(&a, &b)[2], 0.0);
     }
 
     #[test]

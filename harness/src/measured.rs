@@ -212,7 +212,20 @@ impl Reader {
             .collect();
         let mut records = Vec::new();
         for (k, rec) in r.records().enumerate() {
-            let line = k + 2;
+            // The record's own line: the reader's position is where it started looking for
+            // the record, before any blank lines it skipped on the way.
+            let position = match &rec {
+                Ok(rec) => rec.position(),
+                Err(e) => e.position(),
+            };
+            let line = position.map_or(k + 2, |p| {
+                let bytes = text.as_bytes();
+                let mut byte = (p.byte() as usize).min(bytes.len());
+                while byte < bytes.len() && matches!(bytes[byte], b'\n' | b'\r') {
+                    byte += 1;
+                }
+                1 + bytes[..byte].iter().filter(|&&b| b == b'\n').count()
+            });
             let rec = rec.map_err(|e| {
                 fail(
                     line,

@@ -138,7 +138,23 @@ fn split_reals(line: &str) -> Vec<String> {
             return fields;
         }
     }
-    trimmed.split_whitespace().map(str::to_string).collect()
+    // Touching fields without fixed widths: a sign right after a digit or a point starts the
+    // next number (a sign after the exponent letter belongs to the exponent).
+    let mut out = Vec::new();
+    for token in trimmed.split_whitespace() {
+        let mut start = 0;
+        let bytes = token.as_bytes();
+        for k in 1..bytes.len() {
+            if matches!(bytes[k], b'+' | b'-')
+                && (bytes[k - 1].is_ascii_digit() || bytes[k - 1] == b'.')
+            {
+                out.push(token[start..k].to_string());
+                start = k;
+            }
+        }
+        out.push(token[start..].to_string());
+    }
+    out
 }
 
 fn parse_pose(id: &str) -> Option<PoseSpec> {
@@ -474,7 +490,7 @@ mod tests {
 
     #[test]
     fn a_bad_record_names_its_line() {
-        let text = "    -1\n    55\nid1\nid2\nid3\nid4\nid5\n         1         3         2         8         2         3\n";
+        let text = "    -1\n    55\nid1\nid2\nid3\nid4\nid5\n         1         3         2         8         2         3\n    -1\n";
         let e = parse(text, "x.uff").unwrap_err();
         assert_eq!(e.line, 8);
         assert!(e.allowed.contains("normal modes"), "{e}");

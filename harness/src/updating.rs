@@ -97,7 +97,9 @@ pub struct Residual {
 /// A direction of the parameters the data do not determine.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Undetermined {
-    /// Its singular value (data over prior; below 1: the prior decides).
+    /// The data's constraint along it, |J_s v| with the data rows scaled by the prior (below
+    /// [`UNDETERMINED_BELOW`]: the posterior keeps more than half the prior's spread along it;
+    /// 0: the data do not see it at all).
     pub singular_value: f64,
     /// The combination of the log parameters, largest components first: (index, weight).
     pub combination: Vec<(usize, f64)>,
@@ -116,7 +118,7 @@ pub struct UpdateOutcome {
     pub correlation: DMatrix<f64>,
     /// The singular values of the prior-scaled data Jacobian, descending.
     pub singular_values: Vec<f64>,
-    /// The directions the data leave to the prior (singular value below 1).
+    /// The directions the data leave to the prior (singular value below [`UNDETERMINED_BELOW`]).
     pub undetermined: Vec<Undetermined>,
     /// Residuals before (prior) and after (posterior).
     pub before: Vec<Residual>,
@@ -132,9 +134,18 @@ pub struct UpdateOutcome {
     pub params: A3Params,
 }
 
+/// The singular value of the prior-scaled Jacobian below which a direction counts as not
+/// determined: sqrt(3). In prior-scaled coordinates the Laplace posterior's variance along a
+/// right singular vector is 1 / (1 + s^2), so s < sqrt(3) is exactly "the posterior keeps more
+/// than half the prior's standard deviation", the criterion [`UpdateOutcome::determined`]
+/// applies to each parameter. With one threshold for both, a parameter that is not determined
+/// always has a share in the undetermined directions (its posterior variance is a weighted mean
+/// of 1 / (1 + s^2) over the directions, weighted by its shares).
+pub const UNDETERMINED_BELOW: f64 = 1.732_050_807_568_877_2;
+
 impl UpdateOutcome {
     /// Whether parameter `i` is determined by the data: its posterior spread is less than half
-    /// its prior's.
+    /// its prior's (see [`UNDETERMINED_BELOW`]).
     pub fn determined(&self, i: usize) -> bool {
         self.posterior_log_std[i] < 0.5 * self.priors[i].log_std()
     }
@@ -281,6 +292,14 @@ fn jacobian_of(
     }))
 }
 
+/// Residuals and Jacobian normalised by standard deviations inflated by a further `factor`.
+fn rescale(residuals: &mut [Residual], jac: &mut DMatrix<f64>, factor: f64) {
+    for r in residuals.iter_mut() {
+        r.normalised = r.normalised.map(|x| x * factor);
+    }
+    *jac *= factor;
+}
+
 /// Residuals and Jacobian at `params`.
 fn evaluate(
     params: &A3Params,
@@ -405,7 +424,7 @@ pub fn update(
     let n = priors.len();
     let s: DVector<f64> = DVector::from_iterator(n, priors.iter().map(Prior::log_std));
     let mut theta = DVector::zeros(n);
-    let (before, _) = evaluate(params, measurements, priors, &settings.pairing, 1.0)?;
+    let (before, jac_before) = evaluate(params, measurements, priors, &settings.pairing, 1.0)?;
     if before.iter().all(|r| r.normalised.is_none()) {
         return Err(UpdateError::Nothing);
     }
@@ -414,7 +433,8 @@ pub fn update(
     // keeps the search near it while the model is far from the measurements (residuals of
     // hundreds of standard deviations make the misfit's landscape rugged: started at full
     // weight, the search stopped in a local minimum with residuals of 10 sigma), then brought
-    // down stage by stage to their true size.
+    // down stage by stage to their true size. A stage starts where the last one stopped, so its
+    // residuals and Jacobian are the last ones rescaled (both go as 1 / scale), not solved anew.
     let worst = before
         .iter()
         .filter_map(|r| r.normalised)
@@ -422,15 +442,12 @@ pub fn update(
     let mut scale = (worst / CONTINUATION_START).max(1.0);
     let mut iterations = 0;
     let converged;
-    let (mut residuals, mut jac, mut phi);
+    let (mut residuals, mut jac) = (before.clone(), jac_before);
+    let mut previous_scale = 1.0;
+    let mut phi;
     loop {
-        (residuals, jac) = evaluate(
-            &with_theta(params, priors, &theta),
-            measurements,
-            priors,
-            &settings.pairing,
-            scale,
-        )?;
+        rescale(&mut residuals, &mut jac, previous_scale / scale);
+        previous_scale = scale;
         phi = objective(&residuals, &theta, priors);
         let (done, steps) = descend(
             params,
@@ -468,34 +485,14 @@ pub fn update(
     });
     // Identifiability: the data rows scaled by the prior.
     let scaled = &jac * DMatrix::from_diagonal(&s);
-    let svd = scaled.svd(false, true);
+    let svd = scaled.clone().svd(false, true);
     let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
     order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
     let mut singular_values: Vec<f64> = order.iter().map(|&k| svd.singular_values[k]).collect();
     // Fewer data rows than parameters: the rest of the space is not seen at all.
     singular_values.resize(n, 0.0);
     let v_t = svd.v_t.expect("requested");
-    let mut undetermined = Vec::new();
-    for (rank, &k) in order.iter().enumerate() {
-        if svd.singular_values[k] < 1.0 {
-            undetermined.push(combination(
-                v_t.row(k).iter().copied(),
-                svd.singular_values[k],
-            ));
-        }
-        let _ = rank;
-    }
-    // Directions beyond the data's rank: the null space of the data rows.
-    if v_t.nrows() < n {
-        let seen = v_t.transpose();
-        let projector = DMatrix::identity(n, n) - &seen * seen.transpose();
-        let eig = projector.symmetric_eigen();
-        for (k, &value) in eig.eigenvalues.iter().enumerate() {
-            if value > 0.5 {
-                undetermined.push(combination(eig.eigenvectors.column(k).iter().copied(), 0.0));
-            }
-        }
-    }
+    let undetermined = undetermined_basis(&scaled, &v_t, &svd.singular_values);
     let updated = with_theta(params, priors, &theta);
     Ok(UpdateOutcome {
         priors: priors.to_vec(),
@@ -516,6 +513,48 @@ pub fn update(
         converged,
         params: updated,
     })
+}
+
+/// A basis of what the data do not determine: the span U of the right singular vectors of the
+/// prior-scaled data rows `scaled` whose singular values are below [`UNDETERMINED_BELOW`], and of the null space
+/// beyond their rank, written out so that it does not depend on the SVD's arbitrary choice of
+/// basis within a repeated (here, mostly zero) singular value. The projector P = U U^T is
+/// unique; its columns are taken by pivoted Gram-Schmidt, the parameter with the largest
+/// unseen share P_ii first, so that a parameter the data do not see at all comes out as itself
+/// and a trade-off as the few parameters that make it. Each direction carries |J_s v|, the
+/// data's constraint along it.
+fn undetermined_basis(
+    scaled: &DMatrix<f64>,
+    v_t: &DMatrix<f64>,
+    singular_values: &DVector<f64>,
+) -> Vec<Undetermined> {
+    let n = scaled.ncols();
+    let mut projector = DMatrix::<f64>::identity(n, n);
+    for (k, &sv) in singular_values.iter().enumerate() {
+        if sv >= UNDETERMINED_BELOW {
+            let v = v_t.row(k).transpose();
+            projector -= &v * v.transpose();
+        }
+    }
+    // The unseen subspace's dimension: P's trace, to rounding.
+    let dimension = projector.trace().round() as usize;
+    let mut residual = projector;
+    let mut out = Vec::with_capacity(dimension);
+    for _ in 0..dimension {
+        let pivot = (0..n)
+            .max_by(|&a, &b| residual[(a, a)].total_cmp(&residual[(b, b)]))
+            .expect("n > 0");
+        let d = residual[(pivot, pivot)];
+        if d <= 1e-9 {
+            break;
+        }
+        let column = residual.column(pivot) / d.sqrt();
+        residual -= &column * column.transpose();
+        let v = column.normalize();
+        let seen = (scaled * &v).norm();
+        out.push(combination(v.iter().copied(), seen));
+    }
+    out
 }
 
 /// A direction's largest components (those above a tenth of the largest), largest first.

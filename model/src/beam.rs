@@ -189,7 +189,7 @@ pub fn interpolate_translation(local: &[f64; 12], l: f64, xi: f64) -> nalgebra::
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::SVector;
+    use nalgebra::{SVector, Vector4};
 
     fn section(shear: Option<(f64, f64)>) -> BeamSection {
         BeamSection {
@@ -253,6 +253,90 @@ mod tests {
             };
             let expected = rho_a * l.powi(3) / 3.0 + rotary;
             assert!(rel((rot.transpose() * m * rot)[0], expected) < 1e-13);
+        }
+    }
+
+    /// The closed-form planar matrices equal the integrals they stand for: the Timoshenko
+    /// element with interdependent interpolation (cubic v, quadratic section rotation psi,
+    /// both exact for a uniform beam under end loads; Friedman and Kosmatka 1993), its
+    /// stiffness int EI psi'^2 + kappa G A (v' - psi)^2 and consistent mass int rho A v^2 +
+    /// rho I psi^2, integrated by four-point Gauss-Legendre quadrature (exact to degree 7; the
+    /// integrands are of degree 6 at most). phi = 0.8 makes every phi term of the closed form
+    /// count at the percent level, where at the suite's n = 40 they are higher-order and move
+    /// a frequency by less than the gate's 0.01 %.
+    #[test]
+    fn planar_matrices_are_the_integrals_of_the_interdependent_shape_functions() {
+        let (l, ei, rho_a, rho_i) = (0.3, 2.0e5, 30.0, 0.01);
+        // Gauss-Legendre on [-1, 1] with four points, in closed form.
+        let (s1, s2) = (
+            (3.0 / 7.0 - 2.0 / 7.0 * 1.2f64.sqrt()).sqrt(),
+            (3.0 / 7.0 + 2.0 / 7.0 * 1.2f64.sqrt()).sqrt(),
+        );
+        let (w1, w2) = ((18.0 + 30f64.sqrt()) / 36.0, (18.0 - 30f64.sqrt()) / 36.0);
+        let gauss = [(-s2, w2), (-s1, w1), (s1, w1), (s2, w2)];
+        for (phi, rotary) in [
+            (0.0, None),
+            (0.0, Some(rho_i)),
+            (0.05, Some(rho_i)),
+            (0.8, Some(rho_i)),
+        ] {
+            let (k, m) = planar_bending(ei, rho_a, rotary, phi, l);
+            let mu = 1.0 / (1.0 + phi);
+            let mut kq = Matrix4::<f64>::zeros();
+            let mut mq = Matrix4::<f64>::zeros();
+            for (x, w) in gauss {
+                let (xi, w) = ((x + 1.0) / 2.0, w * l / 2.0);
+                let (x2, x3) = (xi * xi, xi * xi * xi);
+                let v = mu
+                    * Vector4::new(
+                        2.0 * x3 - 3.0 * x2 - phi * xi + 1.0 + phi,
+                        l * (x3 - (2.0 + phi / 2.0) * x2 + (1.0 + phi / 2.0) * xi),
+                        -2.0 * x3 + 3.0 * x2 + phi * xi,
+                        l * (x3 - (1.0 - phi / 2.0) * x2 - phi / 2.0 * xi),
+                    );
+                let dv = mu / l
+                    * Vector4::new(
+                        6.0 * x2 - 6.0 * xi - phi,
+                        l * (3.0 * x2 - (4.0 + phi) * xi + 1.0 + phi / 2.0),
+                        -6.0 * x2 + 6.0 * xi + phi,
+                        l * (3.0 * x2 - (2.0 - phi) * xi - phi / 2.0),
+                    );
+                let psi = mu
+                    * Vector4::new(
+                        6.0 / l * (x2 - xi),
+                        3.0 * x2 - (4.0 + phi) * xi + 1.0 + phi,
+                        -6.0 / l * (x2 - xi),
+                        3.0 * x2 - (2.0 - phi) * xi,
+                    );
+                let dpsi = mu / l
+                    * Vector4::new(
+                        6.0 / l * (2.0 * xi - 1.0),
+                        6.0 * xi - (4.0 + phi),
+                        -6.0 / l * (2.0 * xi - 1.0),
+                        6.0 * xi - (2.0 - phi),
+                    );
+                // kappa G A from phi = 12 EI / (kappa G A l^2); no shear term for phi = 0.
+                let shear = if phi > 0.0 {
+                    12.0 * ei / (phi * l * l)
+                } else {
+                    0.0
+                };
+                let gamma = dv - psi;
+                kq += w * (ei * dpsi * dpsi.transpose() + shear * gamma * gamma.transpose());
+                mq += w * rho_a * v * v.transpose();
+                if let Some(rho_i) = rotary {
+                    mq += w * rho_i * psi * psi.transpose();
+                }
+            }
+            // Rounding of sums of a few dozen terms of one sign pattern: 1e-12 of the largest.
+            assert!(
+                (k - kq).amax() <= 1e-12 * kq.amax(),
+                "phi {phi}: K\n{k}\n{kq}"
+            );
+            assert!(
+                (m - mq).amax() <= 1e-12 * mq.amax(),
+                "phi {phi}: M\n{m}\n{mq}"
+            );
         }
     }
 }

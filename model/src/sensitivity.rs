@@ -309,6 +309,14 @@ pub fn frequency_sensitivities(
     solution: &ModalSolution,
     parameters: &[Parameter],
 ) -> Result<Vec<Sensitivity>, ModelError> {
+    // 4 pi eta_j sqrt(lambda_j) per mode, once: the parameters share it.
+    let denominators: Vec<f64> = (0..solution.len())
+        .map(|j| {
+            let phi = solution.shapes.column(j);
+            let eta = phi.dot(&(mass * phi));
+            4.0 * std::f64::consts::PI * eta * solution.eigenvalues[j].sqrt()
+        })
+        .collect();
     parameters
         .iter()
         .map(|&parameter| {
@@ -317,9 +325,7 @@ pub fn frequency_sensitivities(
                 .map(|j| {
                     let phi = solution.shapes.column(j);
                     let lambda = solution.eigenvalues[j];
-                    let eta = phi.dot(&(mass * phi));
-                    (dk.quadratic(&phi) - lambda * dm.quadratic(&phi))
-                        / (4.0 * std::f64::consts::PI * eta * lambda.sqrt())
+                    (dk.quadratic(&phi) - lambda * dm.quadratic(&phi)) / denominators[j]
                 })
                 .collect();
             Ok(Sensitivity {

@@ -40,6 +40,10 @@ pub struct UpdateArgs {
     /// Relative half-width of the window a measured mode pairs within, percent.
     #[arg(long, value_name = "PCT", default_value_t = 25.0)]
     pub window: f64,
+    /// Every updated parameter's prior relative standard deviation, percent, instead of what
+    /// the scenario's [updating] section gives (a wide prior lets the data speak alone).
+    #[arg(long, value_name = "PCT")]
+    pub prior_std: Option<f64>,
     /// Print one JSON object instead of the tables.
     #[arg(long)]
     pub json: bool,
@@ -210,9 +214,10 @@ pub fn tables(r: &UpdateReport) -> String {
         .collect();
     let _ = writeln!(
         s,
-        "identifiability: singular values of the prior-scaled Jacobian {} (below 1: the data \
-         constrain that direction less than the prior does)",
-        sv.join(" ")
+        "identifiability: singular values of the prior-scaled Jacobian {} (below {:.3}, the \
+         posterior keeps more than half the prior's spread along that direction)",
+        sv.join(" "),
+        crate::updating::UNDETERMINED_BELOW
     );
     for u in &r.undetermined {
         let parts: Vec<String> = u
@@ -302,6 +307,14 @@ pub fn run(args: &UpdateArgs) -> Result<ExitCode, Failure> {
             args.window
         )));
     }
+    // The scenario's own bound on a prior spread (a factor of 11), in percent.
+    if let Some(pct) = args.prior_std
+        && !(pct.is_finite() && pct > 0.0 && pct <= 1000.0)
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--prior-std = {pct}: not allowed: a percentage greater than 0 and at most 1000"
+        )));
+    }
     let parameters = if args.parameters.is_empty() {
         fields::joint_stiffnesses()
     } else {
@@ -324,7 +337,9 @@ pub fn run(args: &UpdateArgs) -> Result<ExitCode, Failure> {
         .map(|&p| Prior {
             parameter: p,
             value: p.get(&scenario.params),
-            relative_std: scenario.updating.relative_std(p),
+            relative_std: args
+                .prior_std
+                .map_or_else(|| scenario.updating.relative_std(p), |pct| pct / 100.0),
         })
         .collect();
     let settings = UpdateSettings {
