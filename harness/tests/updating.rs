@@ -102,8 +102,12 @@ fn the_data_recover_what_they_determine_and_name_what_they_do_not() {
     assert_eq!(measurements.modes.len(), 18);
     let o = updated(&s, &measurements);
     assert!(o.converged, "{} steps", o.iterations);
+    eprintln!(
+        "chi-square {:.4e} before, {:.2} after, {} steps",
+        o.objective_before, o.objective_after, o.iterations
+    );
     // The misfit at the optimum is what the noise makes it: 18 data residuals of about one
-    // standard deviation each, plus the prior's pull (measured: 20 to 25). Three times the
+    // standard deviation each, plus the prior's pull (measured: 12.1, from 5.4e5 before). Three times the
     // data count would mean the model cannot explain the measurements.
     assert!(
         o.objective_after < 3.0 * 18.0,
@@ -117,6 +121,16 @@ fn the_data_recover_what_they_determine_and_name_what_they_do_not() {
         let name = fields::field(prior.parameter).path;
         let truth_value = prior.parameter.get(&truth.params);
         let z = (o.posterior[i] / truth_value).ln() / o.posterior_log_std[i];
+        eprintln!(
+            "{name}: truth {truth_value:.4e}, posterior {:.4e} +/- {:.2} %, {z:+.2} sigma, {}",
+            o.posterior[i],
+            100.0 * o.posterior_log_std[i],
+            if o.determined(i) {
+                "determined"
+            } else {
+                "not determined"
+            }
+        );
         if o.determined(i) {
             // Two posterior standard deviations: the Laplace posterior's 95 % interval.
             assert!(
@@ -130,8 +144,9 @@ fn the_data_recover_what_they_determine_and_name_what_they_do_not() {
             undetermined.push(name);
         }
     }
-    // What three poses of six modes determine: the softest S component per axis and most of
-    // the R joint (measured: the S short-axis x and y and five of the six R components).
+    // What three poses of six modes determine: the softest S component of the lateral axes and
+    // much of the R joint (measured six: the S short axis x and y, k_r1x, k_r1z, k_r2x and k_r2y; each
+    // within 0.9 sigma of the truth).
     assert!(
         determined.len() >= 6,
         "determined {determined:?}, not {undetermined:?}"
@@ -211,9 +226,14 @@ fn the_updated_model_predicts_poses_nobody_measured() {
             .fold(0.0f64, f64::max)
     };
     let (before, after) = (worst(&s.params), worst(&o.params));
-    // Before: the prior model is off by the stiffness errors' effect (measured 11.4 %). After:
+    eprintln!(
+        "worst relative error at unused poses: {:.3} % before, {:.3} % after",
+        100.0 * before,
+        100.0 * after
+    );
+    // Before: the prior model is off by the stiffness errors' effect (measured 8.35 %). After:
     // what the updated model leaves is the posterior spread of what these poses see but the
-    // measured ones saw less (measured 0.14 %). A tenth of the error before, and under 0.5 %.
+    // measured ones saw less (measured 0.034 %). A tenth of the error before, and under 0.5 %.
     assert!(
         after < 0.1 * before && after < 0.005,
         "worst relative error at unused poses: {:.3} % before, {:.3} % after",
