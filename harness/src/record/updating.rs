@@ -5,7 +5,7 @@
 //!   each value written in its cell; `correlate/pose<k>/automac` the FE modes' autoMAC at the
 //!   sensors the same way;
 //! - `correlate/frequencies/{measured_hz,fe_hz}` and `correlate/difference` against the
-//!   `measured_mode` sequence (every measured mode of every pose, in order);
+//!   `measured_mode` sequence (every measured mode of every pose, in order), as points;
 //! - `update/frequencies/{measured_hz,before_hz,after_hz}` and `update/normalised_residual`
 //!   the same before and after updating;
 //! - `update/parameters`: each parameter's change (percent) as a bar chart;
@@ -59,6 +59,15 @@ fn matrix_image(rec: &RecordingStream, path: &str, m: &[Vec<f64>]) -> anyhow::Re
     Ok(())
 }
 
+/// The tables, as markdown (the callers fence them as code, so that columns stay aligned).
+fn log_summary(rec: &RecordingStream, summary: &str) -> anyhow::Result<()> {
+    rec.log_static(
+        "summary",
+        &rerun::TextDocument::from_markdown(summary.to_string()),
+    )?;
+    Ok(())
+}
+
 /// Series against the `measured_mode` sequence (every measured mode of every pose, in order):
 /// one scalar column per named series (`None` values left out).
 fn series(
@@ -75,6 +84,14 @@ fn series(
         if index.is_empty() {
             continue;
         }
+        // Points, not lines: consecutive measured modes (and the last of one pose and the
+        // first of the next) are separate quantities, nothing lies between them.
+        rec.log_static(
+            format!("{path}/{name}"),
+            &rerun::SeriesPoints::new()
+                .with_names([*name])
+                .with_marker_sizes([4.0]),
+        )?;
         rec.send_columns(
             format!("{path}/{name}"),
             [rerun::TimeColumn::new_sequence("measured_mode", index)],
@@ -90,10 +107,7 @@ pub fn record_correlation(
     report: &CorrelateReport,
     summary: &str,
 ) -> anyhow::Result<()> {
-    rec.log_static(
-        "summary",
-        &rerun::TextDocument::from_markdown(summary.to_string()),
-    )?;
+    log_summary(rec, summary)?;
     let (mut measured, mut predicted, mut difference) = (Vec::new(), Vec::new(), Vec::new());
     for (k, p) in report.poses.iter().enumerate() {
         if let Some(mac) = &p.mac_matrix {
@@ -127,10 +141,7 @@ pub fn record_update(
     report: &UpdateReport,
     summary: &str,
 ) -> anyhow::Result<()> {
-    rec.log_static(
-        "summary",
-        &rerun::TextDocument::from_markdown(summary.to_string()),
-    )?;
+    log_summary(rec, summary)?;
     let of = |rs: &[crate::report::update::ResidualReport],
               f: fn(&crate::report::update::ResidualReport) -> Option<f64>| {
         rs.iter().map(f).collect::<Vec<_>>()
@@ -179,12 +190,7 @@ fn send_blueprint(rec: &RecordingStream, poses: usize, update: bool) -> anyhow::
     let mut left: Vec<ContainerLike> = Vec::new();
     if update {
         left.push(
-            TimeSeriesView::new("frequencies: measured, before, after (Hz) per measured mode")
-                .with_origin("/update/frequencies")
-                .into(),
-        );
-        left.push(
-            TimeSeriesView::new("residuals / std: before, after")
+            TimeSeriesView::new("residuals / std: before, after, per measured mode")
                 .with_origin("/update/normalised_residual")
                 .into(),
         );
@@ -193,23 +199,30 @@ fn send_blueprint(rec: &RecordingStream, poses: usize, update: bool) -> anyhow::
                 .with_origin("/update/parameters")
                 .into(),
         );
+        left.push(
+            TimeSeriesView::new("frequencies: measured, before, after (Hz) per measured mode")
+                .with_origin("/update/frequencies")
+                .into(),
+        );
     } else {
-        left.push(
-            TimeSeriesView::new("frequencies: measured and FE (Hz) per measured mode")
-                .with_origin("/correlate/frequencies")
-                .into(),
-        );
-        left.push(
-            TimeSeriesView::new("FE - measured, %")
-                .with_origin("/correlate/difference")
-                .into(),
-        );
         for k in 1..=poses {
             left.push(
                 Spatial2DView::new(format!("pose {k}: MAC (measured x FE)"))
                     .with_origin(format!("/correlate/pose{k}/mac"))
                     .into(),
             );
+        }
+        left.push(
+            TimeSeriesView::new("FE - measured, % per measured mode")
+                .with_origin("/correlate/difference")
+                .into(),
+        );
+        left.push(
+            TimeSeriesView::new("frequencies: measured and FE (Hz) per measured mode")
+                .with_origin("/correlate/frequencies")
+                .into(),
+        );
+        for k in 1..=poses {
             left.push(
                 Spatial2DView::new(format!("pose {k}: autoMAC at the sensors"))
                     .with_origin(format!("/correlate/pose{k}/automac"))
@@ -223,7 +236,9 @@ fn send_blueprint(rec: &RecordingStream, poses: usize, update: bool) -> anyhow::
             .with_origin("/summary")
             .into()])
         .into(),
-    ]);
+    ])
+    // The tables are about 110 characters wide: give them the larger share.
+    .with_column_shares([2.0, 3.0]);
     Blueprint::new(root).send(
         rec,
         BlueprintActivation {
