@@ -130,3 +130,72 @@ fn default_names_never_collide_and_modes_records_too() {
             .exists()
     );
 }
+
+/// `correlate` and `update` record what they print: per pose the MAC and autoMAC images, the
+/// frequencies and residuals one row per measured mode, the parameter changes, the summary.
+#[test]
+fn correlate_and_update_record_their_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let at = |name: &str| dir.path().join(name).display().to_string();
+    let (freqs, shapes) = (at("f.csv"), at("s.csv"));
+    let sensors = "scenarios/sensors/a3-hammer-20.csv";
+    let o = covalid(
+        &[
+            "measure",
+            "--pose",
+            "0,0,775",
+            "--pose",
+            "60,40,775",
+            "--modes",
+            "4",
+            "--sensors",
+            sensors,
+            "--out",
+            &freqs,
+            "--shapes-out",
+            &shapes,
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let measured = [
+        "--measured",
+        &freqs,
+        "--sensors",
+        sensors,
+        "--shapes",
+        &shapes,
+    ];
+    let (correlate_rrd, update_rrd) = (at("correlate.rrd"), at("update.rrd"));
+    for (command, rrd) in [("correlate", &correlate_rrd), ("update", &update_rrd)] {
+        let args = [&[command, "--rrd", rrd.as_str()][..], &measured].concat();
+        let o = covalid(&args, dir.path());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let rows = rows_per_entity(Path::new(&correlate_rrd));
+    for pose in 1..=2 {
+        for what in ["mac", "automac"] {
+            let entity = format!("/correlate/pose{pose}/{what}");
+            assert!(rows.contains_key(&entity), "{entity} missing: {rows:?}");
+        }
+    }
+    // Eight measured modes (two poses, four each): one row each, plus the static style row.
+    for entity in [
+        "/correlate/frequencies/measured_hz",
+        "/correlate/frequencies/fe_hz",
+    ] {
+        assert_eq!(rows.get(entity), Some(&9), "{entity}: {rows:?}");
+    }
+    assert!(rows.contains_key("/summary"));
+    let rows = rows_per_entity(Path::new(&update_rrd));
+    for entity in [
+        "/update/frequencies/measured_hz",
+        "/update/frequencies/before_hz",
+        "/update/frequencies/after_hz",
+        "/update/normalised_residual/before",
+        "/update/normalised_residual/after",
+    ] {
+        assert_eq!(rows.get(entity), Some(&9), "{entity}: {rows:?}");
+    }
+    assert!(rows.contains_key("/update/parameters") && rows.contains_key("/summary"));
+}
