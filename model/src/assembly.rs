@@ -200,7 +200,13 @@ pub(crate) fn limb_beam_section(params: &A3Params) -> BeamSection {
         BeamTheory::Timoshenko {
             shear_coefficient_x,
             shear_coefficient_y,
-        } => Some((shear_coefficient_x, shear_coefficient_y)),
+        } => {
+            let (dx, dy) = params.section.default_shear_coefficients();
+            Some((
+                shear_coefficient_x.unwrap_or(dx),
+                shear_coefficient_y.unwrap_or(dy),
+            ))
+        }
     };
     BeamSection {
         youngs_modulus_pa: params.material.youngs_modulus_pa,

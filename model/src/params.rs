@@ -123,11 +123,14 @@ pub enum BeamTheory {
     /// plus torsional rotary inertia; bending rotary inertia neglected). The default.
     EulerBernoulli,
     /// Timoshenko element: shear deformation and bending rotary inertia included.
+    /// A coefficient left `None` takes the spec's default, which each implementation applies
+    /// with its own code (the FE model: [`crate::section::SectionDims::default_shear_coefficients`]),
+    /// so that a slip in the default rule cannot move both models together.
     Timoshenko {
         /// Shear coefficient kappa for shear force along x_i (shear area kappa A), dimensionless.
-        shear_coefficient_x: f64,
+        shear_coefficient_x: Option<f64>,
         /// Shear coefficient kappa for shear force along y_i, dimensionless.
-        shear_coefficient_y: f64,
+        shear_coefficient_y: Option<f64>,
     },
 }
 

@@ -12,8 +12,8 @@ fn variants() -> Vec<(&'static str, A3Params)> {
     free.r_joint.free_about_revolute_axis = true;
     let mut timo = proto;
     timo.mesh.beam_theory = BeamTheory::Timoshenko {
-        shear_coefficient_x: 0.45,
-        shear_coefficient_y: 0.5,
+        shear_coefficient_x: Some(0.45),
+        shear_coefficient_y: Some(0.5),
     };
     timo.masses.mc_kg = 25.0;
     let mut fine = proto;

@@ -85,16 +85,19 @@ pub struct ModesReport {
 }
 
 /// Name a beam theory as scenario files do.
-pub fn beam_theory_name(theory: &BeamTheory) -> String {
+pub fn beam_theory_name(theory: &BeamTheory, section: &covalid_model::SectionDims) -> String {
     match theory {
         BeamTheory::EulerBernoulli => "euler-bernoulli".into(),
         BeamTheory::Timoshenko {
             shear_coefficient_x,
             shear_coefficient_y,
         } => {
-            format!(
-                "timoshenko (kappa_x {shear_coefficient_x:.4}, kappa_y {shear_coefficient_y:.4})"
-            )
+            let (dx, dy) = section.default_shear_coefficients();
+            let (kx, ky) = (
+                shear_coefficient_x.unwrap_or(dx),
+                shear_coefficient_y.unwrap_or(dy),
+            );
+            format!("timoshenko (kappa_x {kx:.4}, kappa_y {ky:.4})")
         }
     }
 }
@@ -153,7 +156,7 @@ impl ModesReport {
                 .collect(),
             dofs: a.dofs.len(),
             elements_per_limb: a.dofs.elements_per_limb,
-            beam_theory: beam_theory_name(&params.mesh.beam_theory),
+            beam_theory: beam_theory_name(&params.mesh.beam_theory, &params.section),
             r_joint_free_about_revolute_axis: params.r_joint.free_about_revolute_axis,
             modal_mass_normalization: "shape scaled to a largest nodal translation of 1 m",
             frequencies_hz: analysis.modes.frequencies_hz.clone(),

@@ -328,23 +328,16 @@ pub(super) fn validate(
             BeamTheory::EulerBernoulli
         }
         RawBeamTheory::Timoshenko => {
-            let (dx, dy) = section.default_shear_coefficients();
-            let kappa = |field: &str, v: Option<f64>, default: f64| match v {
-                None => Ok(default),
-                Some(v) if v.is_finite() && v > 0.0 && v <= 1.0 => Ok(v),
+            // An absent coefficient stays absent: each model applies the spec's default
+            // itself (the twin with its own code), so the default rule is under the gate.
+            let kappa = |field: &str, v: Option<f64>| match v {
+                None => Ok(None),
+                Some(v) if v.is_finite() && v > 0.0 && v <= 1.0 => Ok(Some(v)),
                 Some(v) => Err(c.fail(field, v, "a number in (0, 1]")),
             };
             BeamTheory::Timoshenko {
-                shear_coefficient_x: kappa(
-                    "model.shear_coefficient_x",
-                    model.shear_coefficient_x,
-                    dx,
-                )?,
-                shear_coefficient_y: kappa(
-                    "model.shear_coefficient_y",
-                    model.shear_coefficient_y,
-                    dy,
-                )?,
+                shear_coefficient_x: kappa("model.shear_coefficient_x", model.shear_coefficient_x)?,
+                shear_coefficient_y: kappa("model.shear_coefficient_y", model.shear_coefficient_y)?,
             }
         }
     };

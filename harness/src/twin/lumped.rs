@@ -27,7 +27,9 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 use super::{
     geometry::TwinGeometry,
     linear::rigid_point_map,
-    section::{TwinSection, s_joint_series_n_per_m, section, shear_modulus_pa},
+    section::{
+        TwinSection, default_shear_coefficients, s_joint_series_n_per_m, section, shear_modulus_pa,
+    },
 };
 
 /// Stiffness of one spring axis.
@@ -254,7 +256,13 @@ pub fn build(
         BeamTheory::Timoshenko {
             shear_coefficient_x,
             shear_coefficient_y,
-        } => Some((shear_coefficient_x, shear_coefficient_y)),
+        } => {
+            let (dx, dy) = default_shear_coefficients(&params.section, props.area_m2);
+            Some((
+                shear_coefficient_x.unwrap_or(dx),
+                shear_coefficient_y.unwrap_or(dy),
+            ))
+        }
     };
 
     let layouts: [LimbLayout; 3] =

@@ -60,6 +60,19 @@ pub fn section(dims: &SectionDims) -> TwinSection {
     }
 }
 
+/// The spec's default Timoshenko shear coefficients of the box, written again for the twin:
+/// the share of the section's area in the walls that carry the shear. Shear along x_i runs in
+/// the two flanges (width w1, together w1 (h1 - h2) of area), shear along y_i in the two side
+/// walls (height h1, together h1 (w1 - w2)); neither share above 1.
+pub fn default_shear_coefficients(dims: &SectionDims, area_m2: f64) -> (f64, f64) {
+    let flanges = dims.w1_m * (dims.h1_m - dims.h2_m);
+    let side_walls = dims.h1_m * (dims.w1_m - dims.w2_m);
+    (
+        (flanges / area_m2).min(1.0),
+        (side_walls / area_m2).min(1.0),
+    )
+}
+
 /// Shear modulus of an isotropic material, G = E / (2 (1 + nu)), Pa.
 pub fn shear_modulus_pa(material: &Material) -> f64 {
     material.youngs_modulus_pa / (2.0 * (1.0 + material.poisson_ratio))
