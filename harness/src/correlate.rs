@@ -40,6 +40,18 @@ impl Default for PairingSettings {
     }
 }
 
+impl PairingSettings {
+    /// How many FE modes to solve for a pose whose highest measured mode number is `highest`:
+    /// `extra_modes` beyond it, at most every DOF of the model.
+    pub fn modes_to_solve(&self, highest: usize, params: &A3Params) -> usize {
+        let dofs = covalid_model::DofMap {
+            elements_per_limb: params.mesh.elements_per_limb,
+        }
+        .len();
+        (highest + self.extra_modes).min(dofs)
+    }
+}
+
 /// One measured mode and its FE partner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModePair {
@@ -183,8 +195,7 @@ pub fn correlate(
         .map(|pose| {
             let measured = measurements.at(&pose);
             let highest = measured.iter().map(|m| m.mode).max().unwrap_or(1);
-            let count =
-                (highest + settings.extra_modes).min(18 * params.mesh.elements_per_limb + 24);
+            let count = settings.modes_to_solve(highest, params);
             let fe = analyze(params, &pose.to_pose(), &ModalParams { modes: count })
                 .map_err(|e| (pose, e))?;
             let fe_hz = fe.modes.frequencies_hz.clone();

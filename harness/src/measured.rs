@@ -38,6 +38,25 @@ pub struct DataError {
     pub allowed: String,
 }
 
+impl DataError {
+    /// The refusal of `value` in `column` at `line` of `file`.
+    pub fn new(
+        file: &str,
+        line: usize,
+        column: &str,
+        value: impl Into<String>,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self {
+            file: file.to_string(),
+            line,
+            column: column.to_string(),
+            value: value.into(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
 /// One measured mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeasuredMode {
@@ -163,12 +182,8 @@ impl Reader {
     /// Read a CSV file whose header must be exactly `columns`.
     fn open(path: &Path, columns: &[&str]) -> Result<Self, DataError> {
         let file = path.display().to_string();
-        let fail = |line, column: &str, value: String, allowed: String| DataError {
-            file: file.clone(),
-            line,
-            column: column.to_string(),
-            value,
-            allowed,
+        let fail = |line, column: &str, value: String, allowed: String| {
+            DataError::new(&file, line, column, value, allowed)
         };
         let text = std::fs::read_to_string(path)
             .map_err(|e| fail(0, "(file)", file.clone(), format!("a readable file: {e}")))?;
@@ -241,13 +256,7 @@ impl Reader {
     }
 
     fn fail(&self, line: usize, column: &str, value: &str, allowed: &str) -> DataError {
-        DataError {
-            file: self.file.clone(),
-            line,
-            column: column.to_string(),
-            value: value.to_string(),
-            allowed: allowed.to_string(),
-        }
+        DataError::new(&self.file, line, column, value, allowed)
     }
 
     fn number(

@@ -87,12 +87,8 @@ pub fn uff_shapes(
     sensors: &[Sensor],
     direction_at: &DirectionAt<'_>,
 ) -> Result<Vec<MeasuredShape>, DataError> {
-    let fail = |column: &str, value: String, allowed: String| DataError {
-        file: file.to_string(),
-        line: 0,
-        column: column.to_string(),
-        value,
-        allowed,
+    let fail = |column: &str, value: String, allowed: String| {
+        DataError::new(file, 0, column, value, allowed)
     };
     let mut out = Vec::with_capacity(uff.modes.len());
     for m in &uff.modes {

@@ -85,13 +85,7 @@ struct Cursor<'a> {
 
 impl<'a> Cursor<'a> {
     fn fail(&self, line: usize, column: &str, value: &str, allowed: &str) -> DataError {
-        DataError {
-            file: self.file.clone(),
-            line,
-            column: column.to_string(),
-            value: value.to_string(),
-            allowed: allowed.to_string(),
-        }
+        DataError::new(&self.file, line, column, value, allowed)
     }
     fn next(&mut self, what: &str) -> Result<(usize, &'a str), DataError> {
         let line = self.lines.get(self.at).copied().ok_or_else(|| {
@@ -175,13 +169,8 @@ fn parse_pose(id: &str) -> Option<PoseSpec> {
 /// Read a UFF file.
 pub fn read(path: &Path) -> Result<UffFile, DataError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| DataError {
-        file: file.clone(),
-        line: 0,
-        column: "(file)".into(),
-        value: file.clone(),
-        allowed: format!("a readable file: {e}"),
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| DataError::new(&file, 0, "(file)", &file, format!("a readable file: {e}")))?;
     parse(&text, &file)
 }
 
@@ -195,12 +184,8 @@ pub fn parse(text: &str, file: &str) -> Result<UffFile, DataError> {
     let is_delimiter = |l: &str| cols(l, 0, 6).trim() == "-1" && l.trim() == "-1";
     let mut out = UffFile::default();
     let mut i = 0;
-    let fail = |line: usize, column: &str, value: &str, allowed: &str| DataError {
-        file: file.to_string(),
-        line,
-        column: column.to_string(),
-        value: value.to_string(),
-        allowed: allowed.to_string(),
+    let fail = |line: usize, column: &str, value: &str, allowed: &str| {
+        DataError::new(file, line, column, value, allowed)
     };
     while i < lines.len() {
         let (n, l) = lines[i];

@@ -188,8 +188,7 @@ fn solve_poses(
         .map(|pose| {
             let measured = measurements.at(&pose);
             let highest = measured.iter().map(|m| m.mode).max().unwrap_or(1);
-            let count =
-                (highest + settings.extra_modes).min(18 * params.mesh.elements_per_limb + 24);
+            let count = settings.modes_to_solve(highest, params);
             let fail = |e| UpdateError::Model(pose, e);
             let assembly = assemble(params, &pose.to_pose()).map_err(fail)?;
             let solution = modal::solve(

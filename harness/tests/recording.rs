@@ -137,27 +137,9 @@ fn default_names_never_collide_and_modes_records_too() {
 fn correlate_and_update_record_their_tables() {
     let dir = tempfile::tempdir().unwrap();
     let at = |name: &str| dir.path().join(name).display().to_string();
-    let (freqs, shapes) = (at("f.csv"), at("s.csv"));
-    let sensors = "scenarios/sensors/a3-hammer-20.csv";
-    let o = covalid(
-        &[
-            "measure",
-            "--pose",
-            "0,0,775",
-            "--pose",
-            "60,40,775",
-            "--modes",
-            "4",
-            "--sensors",
-            sensors,
-            "--out",
-            &freqs,
-            "--shapes-out",
-            &shapes,
-        ],
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (freqs, shapes) =
+        common::measure_into(dir.path(), &["0,0,775", "60,40,775"], &["--modes", "4"]);
+    let sensors = common::SENSORS;
     let measured = [
         "--measured",
         &freqs,

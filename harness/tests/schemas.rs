@@ -123,30 +123,8 @@ fn every_output_validates_against_its_schema() {
     );
     // A virtual hammer test at one pose, correlated and updated from.
     let test = tempfile::tempdir().unwrap();
-    let freqs = test.path().join("f.csv").display().to_string();
-    let shapes = test.path().join("s.csv").display().to_string();
-    let sensors = "scenarios/sensors/a3-hammer-20.csv";
-    let logs = tempfile::tempdir().unwrap();
-    let o = covalid_in(
-        &[
-            "measure",
-            "--pose",
-            "60,40,775",
-            "--sensors",
-            sensors,
-            "--out",
-            &freqs,
-            "--shapes-out",
-            &shapes,
-        ],
-        logs.path(),
-    );
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let (freqs, shapes) = common::measure_into(test.path(), &["60,40,775"], &[]);
+    let sensors = common::SENSORS;
     let measured = [
         "--measured",
         &freqs,

@@ -261,10 +261,7 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
         out!("bless: no golden value moved");
     }
     if args.json {
-        let text = serde_json::to_string_pretty(&report)
-            .context("serialising the report")
-            .map_err(Failure::internal)?;
-        super::emit(&(text + "\n"))?;
+        super::emit_json(&report)?;
     } else {
         print_table(&report);
         let threads = pool.current_num_threads();

@@ -4,8 +4,6 @@
 use super::out;
 use std::{fmt::Write as _, process::ExitCode};
 
-use anyhow::Context;
-
 use super::{
     Failure,
     measured_args::MeasuredArgs,
@@ -219,15 +217,12 @@ pub fn run(args: &CorrelateArgs) -> Result<ExitCode, Failure> {
     );
     let text = tables(&r);
     if args.json {
-        let json = serde_json::to_string_pretty(&r)
-            .context("serialising the report")
-            .map_err(Failure::internal)?;
-        super::emit(&(json + "\n"))?;
+        super::emit_json(&r)?;
     } else {
         out!("{text}");
     }
     record_with(sink, &scenario.name, |rec| {
-        crate::record::record_correlation(rec, &r, &format!("```\n{text}\n```"))
+        crate::record::record_correlation(rec, &r, &text)
     })?;
     Ok(ExitCode::SUCCESS)
 }

@@ -129,6 +129,15 @@ fn emit(text: &str) -> Result<(), Failure> {
     }
 }
 
+/// Write a report to stdout as pretty JSON, one object and a newline.
+fn emit_json(report: &impl serde::Serialize) -> Result<(), Failure> {
+    use anyhow::Context;
+    let json = serde_json::to_string_pretty(report)
+        .context("serialising the report")
+        .map_err(Failure::internal)?;
+    emit(&(json + "\n"))
+}
+
 /// Parse `PSI_DEG,THETA_DEG,Z_MM` (clap value parser: its errors exit with code 2).
 fn parse_pose(text: &str) -> Result<crate::scenario::PoseSpec, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();

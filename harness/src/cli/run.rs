@@ -7,8 +7,6 @@
 use super::out;
 use std::process::ExitCode;
 
-use anyhow::Context;
-
 use super::{
     Failure, parse_pose,
     record_args::{RecordArgs, record_with},
@@ -237,10 +235,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     let rows = rows(&scenario, &v, golden.as_ref());
     let pass = v.verdict.pass && rows.iter().all(|r| r.status != Status::Fail);
     if args.json {
-        let text = serde_json::to_string_pretty(&RunReport::new(&scenario, &v, rows))
-            .context("serialising the report")
-            .map_err(Failure::internal)?;
-        super::emit(&(text + "\n"))?;
+        super::emit_json(&RunReport::new(&scenario, &v, rows))?;
     } else {
         print_table(&scenario, &v);
         super::check::print_rows(&scenario.name, &scenario.source.to_string(), &rows);

@@ -375,15 +375,12 @@ pub fn run(args: &UpdateArgs) -> Result<ExitCode, Failure> {
     );
     let text = tables(&r);
     if args.json {
-        let json = serde_json::to_string_pretty(&r)
-            .context("serialising the report")
-            .map_err(Failure::internal)?;
-        super::emit(&(json + "\n"))?;
+        super::emit_json(&r)?;
     } else {
         out!("{text}");
     }
     record_with(sink, &scenario.name, |rec| {
-        crate::record::record_update(rec, &r, &format!("```\n{text}\n```"))
+        crate::record::record_update(rec, &r, &text)
     })?;
     Ok(ExitCode::SUCCESS)
 }

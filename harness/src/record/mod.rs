@@ -451,8 +451,8 @@ pub fn log_metadata(rec: &RecordingStream, scenario: &Scenario) -> anyhow::Resul
 
 fn send_blueprint(rec: &RecordingStream, modes: usize, twin: bool) -> anyhow::Result<()> {
     use rerun::blueprint::{
-        BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView,
-        Tabs, TextDocumentView, TimeSeriesView, Vertical,
+        BarChartView, Blueprint, ContainerLike, Horizontal, Spatial3DView, Tabs, TextDocumentView,
+        TimeSeriesView, Vertical,
     };
     let mut spatial: Vec<ContainerLike> = (1..=modes)
         .map(|j| {
@@ -510,9 +510,17 @@ fn send_blueprint(rec: &RecordingStream, modes: usize, twin: bool) -> anyhow::Re
             .into(),
     );
     let root = Horizontal::new([Tabs::new(spatial).into(), Vertical::new(right).into()]);
-    Blueprint::new(root).send(
+    send_layout(rec, Blueprint::new(root))
+}
+
+/// Send `blueprint` as the recording's active and default layout.
+fn send_layout(
+    rec: &RecordingStream,
+    blueprint: rerun::blueprint::Blueprint,
+) -> anyhow::Result<()> {
+    blueprint.send(
         rec,
-        BlueprintActivation {
+        rerun::blueprint::BlueprintActivation {
             make_active: true,
             make_default: true,
         },

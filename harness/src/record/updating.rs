@@ -59,11 +59,11 @@ fn matrix_image(rec: &RecordingStream, path: &str, m: &[Vec<f64>]) -> anyhow::Re
     Ok(())
 }
 
-/// The tables, as markdown (the callers fence them as code, so that columns stay aligned).
+/// The tables, fenced as code in markdown so that their columns stay aligned.
 fn log_summary(rec: &RecordingStream, summary: &str) -> anyhow::Result<()> {
     rec.log_static(
         "summary",
-        &rerun::TextDocument::from_markdown(summary.to_string()),
+        &rerun::TextDocument::from_markdown(format!("```\n{summary}\n```")),
     )?;
     Ok(())
 }
@@ -184,8 +184,8 @@ pub fn record_update(
 
 fn send_blueprint(rec: &RecordingStream, poses: usize, update: bool) -> anyhow::Result<()> {
     use rerun::blueprint::{
-        BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial2DView,
-        Tabs, TextDocumentView, TimeSeriesView, Vertical,
+        BarChartView, Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, TextDocumentView,
+        TimeSeriesView, Vertical,
     };
     let mut left: Vec<ContainerLike> = Vec::new();
     if update {
@@ -239,12 +239,5 @@ fn send_blueprint(rec: &RecordingStream, poses: usize, update: bool) -> anyhow::
     ])
     // The tables are about 110 characters wide: give them the larger share.
     .with_column_shares([2.0, 3.0]);
-    Blueprint::new(root).send(
-        rec,
-        BlueprintActivation {
-            make_active: true,
-            make_default: true,
-        },
-    )?;
-    Ok(())
+    super::send_layout(rec, Blueprint::new(root))
 }

@@ -22,3 +22,36 @@ pub fn covalid_in(args: &[&str], logs: &Path) -> Output {
         .output()
         .expect("covalid runs")
 }
+
+/// The README's 20-channel sensor set.
+#[allow(dead_code)] // not every test binary measures
+pub const SENSORS: &str = "scenarios/sensors/a3-hammer-20.csv";
+
+/// A virtual hammer test: `covalid measure` at `poses` with [`SENSORS`] and `extra` flags,
+/// frequencies to `dir/f.csv` and shapes to `dir/s.csv`, whose paths it returns.
+#[allow(dead_code)] // not every test binary measures
+pub fn measure_into(dir: &Path, poses: &[&str], extra: &[&str]) -> (String, String) {
+    let at = |name: &str| dir.join(name).display().to_string();
+    let (freqs, shapes) = (at("f.csv"), at("s.csv"));
+    let mut args = vec!["measure"];
+    for pose in poses {
+        args.extend(["--pose", pose]);
+    }
+    args.extend([
+        "--sensors",
+        SENSORS,
+        "--out",
+        &freqs,
+        "--shapes-out",
+        &shapes,
+    ]);
+    args.extend_from_slice(extra);
+    let o = covalid_in(&args, dir);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (freqs, shapes)
+}
