@@ -166,6 +166,34 @@ fn every_machine_agrees_at_a_pose_no_scenario_lists() {
     }
 }
 
+/// Machines a designer brings that the suite does not hold (`harness/tests/data/machines/`,
+/// issue 25): the A3 with its limbs at -90, 20 and 160 deg, the 3-PRS with its rails tilted
+/// 20 deg, a 3-SPR, and a Tricept-like 3UPS-UP whose passive central leg is written as
+/// overrides of the shared UPS leg (a passive slide under the shared drive spring, a fixed
+/// platform joint under the shared S, a tube under the shared hollow box). Each agrees with its
+/// twin at every pose it lists, to the suite's tolerances.
+#[test]
+fn machines_outside_the_suite_agree_with_their_twins() {
+    let dir = common::scenarios_dir().join("../harness/tests/data/machines");
+    for (file, topology) in [
+        ("3rps-uneven.toml", "3-RPS"),
+        ("3prs-tilted-rails.toml", "3-PRS"),
+        ("3spr.toml", "3-SPR"),
+        ("tricept-3ups-up.toml", "3UPS-UP"),
+    ] {
+        let s =
+            covalid::scenario::load_file(&dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(s.topology, topology, "{file}");
+        let mut worst: f64 = 0.0;
+        for pose in &s.poses {
+            let v = validate_eigen(&s, pose).unwrap_or_else(|e| panic!("{file} {pose:?}: {e}"));
+            assert_agrees(&s, pose, &v);
+            worst = worst.max(largest_gap_pct(&v.verdict));
+        }
+        eprintln!("{} ({topology}): largest gap {worst:.2e} %", s.name);
+    }
+}
+
 /// An error of a few hundredths of a percent in one model is caught on every machine: every
 /// stiffness of the FE model (E, hence G, and every joint and rail spring) times 1.001 moves
 /// every FE frequency by +0.05 % exactly (the scaling law), and judged against the correct

@@ -76,6 +76,7 @@ fn every_damped_scenario_agrees_at_every_pose_it_lists() {
 /// scenario gives): the peaks that joint dissipates in must move past the tolerance.
 #[test]
 fn one_joints_dampers_ten_percent_off_in_one_model_fail() {
+    use covalid_model::machine::Dampers;
     let s = scenario_file("a3-prototype-asymmetric.toml");
     let mut wrong = s.params.clone();
     for c in &mut wrong.machine.limbs[0]
@@ -83,7 +84,13 @@ fn one_joints_dampers_ten_percent_off_in_one_model_fail() {
         .translational
         .components
     {
-        c.damping.iter_mut().for_each(|d| *d *= 1.1);
+        c.damping = match c.damping {
+            Dampers::PerAxis(d) => Dampers::PerAxis(d.map(|d| d * 1.1)),
+            Dampers::Ratio { ratio, at_hz } => Dampers::Ratio {
+                ratio: ratio * 1.1,
+                at_hz,
+            },
+        };
     }
     for pose in &s.poses {
         let v = verdict(&s, &wrong, pose);
@@ -109,5 +116,50 @@ fn a_lever_arm_ten_percent_off_in_one_model_fails() {
     for pose in &s.poses {
         let v = verdict(&s, &wrong, pose);
         assert!(!v.pass, "{pose:?} not caught:\n{}", describe(&v));
+    }
+}
+
+/// The damping-ratio forms of the description against values worked by hand: the asymmetric
+/// A3's limb 3 base joint, k_r1x = 456 N/um with zeta = 0.03 at 100 Hz, has the damper
+/// c = 2 zeta k / (2 pi f) = 2.736e7 / 628.3185 = 43544.79243 N s/m, and the bodies'
+/// zeta = 0.002 at 100 Hz is beta = 2 zeta / (2 pi f) = 6.366198e-6 s. The scenario keeps the
+/// ratio; each model converts it with its own code, and both must give these numbers (to
+/// 1e-9 and 1e-6, the digits the hand values carry).
+#[test]
+fn both_models_turn_a_damping_ratio_into_the_hand_worked_dampers() {
+    use covalid_model::machine::{BaseSide, Dampers};
+
+    let s = scenario_file("a3-prototype-asymmetric.toml");
+    let limb = &s.params.machine.limbs[2];
+    let BaseSide::Through { joint, .. } = &limb.base else {
+        panic!("the A3's limbs are through limbs")
+    };
+    let component = &joint.translational.components[0];
+    assert_eq!(component.stiffness[0], Some(456.0e6));
+    assert_eq!(
+        component.damping,
+        Dampers::Ratio {
+            ratio: 0.03,
+            at_hz: 100.0
+        },
+        "the description keeps what the file says"
+    );
+    let hand_c = 43544.79243;
+    let fe = covalid_model::joints::component_dampers(component)[0];
+    let twin = covalid::twin::section::damper(component, 0);
+    for (who, c) in [("FE", fe), ("twin", twin)] {
+        assert!(
+            (c / hand_c - 1.0).abs() < 1e-9,
+            "{who}: {c} N s/m, by hand {hand_c}"
+        );
+    }
+    let hand_beta = 6.366198e-6;
+    let fe = covalid_model::joints::body_beta(&limb.body.damping);
+    let twin = covalid::twin::section::body_beta(limb.body.damping);
+    for (who, b) in [("FE", fe), ("twin", twin)] {
+        assert!(
+            (b / hand_beta - 1.0).abs() < 1e-6,
+            "{who}: {b} s, by hand {hand_beta}"
+        );
     }
 }

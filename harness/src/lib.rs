@@ -16,10 +16,12 @@
 //! - [`maps`]: work-plane maps and design sweeps, reach marks, their figures and plots;
 //! - [`record`]: the Rerun recordings;
 //! - [`report`]: every JSON output's types (with their schemas) and the other file exports;
-//! - [`cli`]: the command line, a file a subcommand.
+//! - [`cli`]: the command line, a file a subcommand: it parses, calls the capabilities and
+//!   prints; [`failure::Failure`] tells the user's input from the program's failure.
 
 pub mod calibration;
 pub mod cli;
+pub mod failure;
 /// Machining stability: milling stability lobes by the zero-order method ([`machining::lobes`]).
 pub mod machining;
 pub mod maps;

@@ -4,14 +4,12 @@
 //! 1 disagreement, 2 bad input, 3 internal failure), the refusal of settings the program
 //! cannot survive, and a recording failure that does not hide the verdict.
 
-mod common;
-
 use std::{
     path::{Path, PathBuf},
     process::{Command, Output, Stdio},
 };
 
-use common::{covalid_in, root};
+use crate::common::{covalid_in, root};
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
@@ -239,7 +237,9 @@ fn exit_codes_of_run_and_check() {
     let broken = dir.path().join("broken.toml");
     let o = covalid_in(&["run", broken.to_str().unwrap(), "--no-rrd"], logs.path());
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("limb.material.youngs_modulus_gpa = 1e300"));
+    assert!(
+        stderr(&o).contains("limb.material.youngs_modulus_gpa (as limb 1 inherits it) = 1e300")
+    );
     let o = covalid_in(&["check", d, "--json"], logs.path());
     assert_eq!(o.status.code(), Some(2));
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -304,7 +304,7 @@ fn settings_beyond_what_the_program_survives_are_refused() {
             "youngs_modulus_gpa = 210.0",
             "youngs_modulus_gpa = 1e300",
             &[
-                "limb.material.youngs_modulus_gpa = 1e300",
+                "limb.material.youngs_modulus_gpa (as limb 1 inherits it) = 1e300",
                 "at most 2000",
                 "diamond",
             ],
@@ -312,7 +312,10 @@ fn settings_beyond_what_the_program_survives_are_refused() {
         (
             "density_kg_per_m3 = 7850.0",
             "density_kg_per_m3 = 1e9",
-            &["limb.material.density_kg_per_m3 = 1e9", "osmium"],
+            &[
+                "limb.material.density_kg_per_m3 (as limb 1 inherits it) = 1e9",
+                "osmium",
+            ],
         ),
         (
             "segments_per_limb = 10",
@@ -331,7 +334,7 @@ fn settings_beyond_what_the_program_survives_are_refused() {
         (
             "length_mm = 1150.0",
             "length_mm = 1e12",
-            &["limb.length_mm = 1e12", "100 m"],
+            &["limb.length_mm (as limb 1 inherits it) = 1e12", "100 m"],
         ),
         (
             "mass_kg = 157.4",

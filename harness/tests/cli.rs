@@ -4,11 +4,9 @@
 //! beside them. Bad input must exit with code 2 and name the field, the value and what is
 //! allowed; nothing the user made may be overwritten.
 
-mod common;
-
 use std::{path::Path, process::Output};
 
-use common::{covalid_in, root};
+use crate::common::{covalid_in, root};
 
 /// Recordings of these tests go to a temporary folder, never to the checkout's logs/.
 fn logs_dir() -> &'static Path {
@@ -583,7 +581,7 @@ fn an_early_closed_stdout_is_not_a_panic() {
     ] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_covalid"))
             .args(&args)
-            .current_dir(common::root())
+            .current_dir(crate::common::root())
             .env("COVALID_LOGS_DIR", logs.path())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -620,7 +618,7 @@ fn machine_descriptions_that_are_not_mechanisms_are_refused() {
         (
             "axis = [0.0, 1.0, 0.0]",
             "axis = [0.0, 0.0, 0.0]",
-            &["limb.base_joint.axis", "non-zero length"],
+            &["limb.base_joint.axis", "non-zero, finite length"],
         ),
         (
             "angle_deg = 30.0",
@@ -765,16 +763,21 @@ fn convert_writes_the_machine_form_beside_the_old_file() {
 
 /// `params` with every damper removed: what a scenario of the form before dampers describes.
 fn undamped(params: &covalid_model::Params) -> covalid_model::Params {
+    use covalid_model::machine::{BodyDamping, Dampers};
     let mut out = params.clone();
     for limb in &mut out.machine.limbs {
-        limb.body.stiffness_damping_s = 0.0;
+        limb.body.damping = BodyDamping::StiffnessProportional { beta_s: 0.0 };
         let base = covalid_model::params::base_joint_mut(limb);
         for set in [&mut base.translational, &mut base.rotational] {
-            set.components.iter_mut().for_each(|c| c.damping = [0.0; 3]);
+            set.components
+                .iter_mut()
+                .for_each(|c| c.damping = Dampers::PerAxis([0.0; 3]));
         }
         let platform = &mut limb.platform_joint;
         for set in [&mut platform.translational, &mut platform.rotational] {
-            set.components.iter_mut().for_each(|c| c.damping = [0.0; 3]);
+            set.components
+                .iter_mut()
+                .for_each(|c| c.damping = Dampers::PerAxis([0.0; 3]));
         }
     }
     out

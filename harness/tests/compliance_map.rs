@@ -3,9 +3,7 @@
 //! map's Krylov reduction), its files and recording, the sweep's compliance counterpart of
 //! f1min against the map, and the refusal of an undamped scenario.
 
-mod common;
-
-use common::{covalid_in, root};
+use crate::common::{covalid_in, root};
 use covalid_model::{
     assemble,
     frf::{self, C64},
@@ -35,10 +33,12 @@ fn floats(v: &Value) -> Vec<f64> {
         .collect()
 }
 
+/// Lines of the whole-band scan that finds each extreme without the map's help.
+const SCAN: usize = 401;
+
 /// Every pose of a 5 x 5 map of the asymmetric A3 (its 150 mm spindle nose lets the
 /// platform's rotations reach the tool): each axis' peak |H_dd| and most negative Re H_dd
-/// against the direct solution of (K - w^2 M + i w C), searched within 2 % of where the map
-/// puts it (and inside the band), to 3e-4 of the pose's largest peak (the reduction's measured
+/// against the direct solution of (K - w^2 M + i w C), searched over the whole band, to 3e-4 of the pose's largest peak (the reduction's measured
 /// 6e-5 of model/tests/compliance.rs, five times over), and a resonance's frequency to 1e-4
 /// (the reduction's 5e-6 and the searches' 4e-7, with room: a peak is flat to second order,
 /// so its frequency is the loosest of the three).
@@ -56,7 +56,11 @@ fn the_map_matches_the_direct_solution_at_every_pose() {
     assert_eq!(v["unit"], "m/N");
     assert_eq!(v["form"], "receptance");
     let z_mm = v["z_mm"].as_f64().unwrap();
-    let top = v["band_hz"][1].as_f64().unwrap();
+    let band = [
+        v["band_hz"][0].as_f64().unwrap(),
+        v["band_hz"][1].as_f64().unwrap(),
+    ];
+    let top = band[1];
     let scenario = covalid::scenario::load(&root().join(SCENARIO).display().to_string()).unwrap();
     let params = &scenario.params;
     let points = v["points"].as_array().unwrap();
@@ -71,29 +75,58 @@ fn the_map_matches_the_direct_solution_at_every_pose() {
         let peak = floats(&p["peak_m_per_n"]);
         let peak_at = floats(&p["peak_at_hz"]);
         let min_re = floats(&p["min_real_m_per_n"]);
-        let min_re_at = floats(&p["min_real_at_hz"]);
         let scale = peak.iter().copied().fold(0.0, f64::max);
+        let scan: Vec<f64> = (0..SCAN)
+            .map(|k| band[0] + (band[1] - band[0]) * k as f64 / (SCAN - 1) as f64)
+            .collect();
+        let scanned = frf::direct(&a, &lever, &a.geometry.rotation, &scan);
         for d in 0..3 {
-            // The largest `g` of H_dd over the window within 2 % of `f` (clipped to the band):
-            // 41 lines, then 41 more between the best one's neighbours, three times over (a
-            // resolution of 4e-7 of f; the direct solution's cost is mostly per call).
-            let search = |f: f64, g: &dyn Fn(C64) -> f64| -> (f64, f64) {
-                let (mut lo, mut hi) = (0.98 * f, (1.02 * f).min(top));
-                let mut best = (f, f64::NEG_INFINITY);
-                for _ in 0..3 {
-                    let lines: Vec<f64> =
-                        (0..=40).map(|k| lo + (hi - lo) * k as f64 / 40.0).collect();
-                    let h = frf::direct(&a, &lever, &a.geometry.rotation, &lines);
-                    let k = (0..=40)
-                        .max_by(|&i, &j| g(h[i][(d, d)]).total_cmp(&g(h[j][(d, d)])))
-                        .unwrap();
-                    best = (lines[k], g(h[k][(d, d)]));
-                    (lo, hi) = (lines[k.saturating_sub(1)], lines[(k + 1).min(40)]);
-                }
-                best
+            // The largest `g` of H_dd over the whole band, found without the map's answer: a
+            // scan at `SCAN` lines (0.65 Hz apart on the A3's band, a third of its lightest
+            // resonance's half-power width), then each of the scan's two best local maxima
+            // zoomed by 21 lines between its neighbours, three times over (a resolution of
+            // 1e-5 of a line spacing); the better of the two. The map's frequency `f` is not
+            // used: a map that found the wrong resonance fails here.
+            let search = |g: &dyn Fn(C64) -> f64| -> (f64, f64) {
+                let at = |lines: &[f64]| -> Vec<f64> {
+                    frf::direct(&a, &lever, &a.geometry.rotation, lines)
+                        .iter()
+                        .map(|h| g(h[(d, d)]))
+                        .collect()
+                };
+                let n = scan.len();
+                let value = |k: usize| g(scanned[k][(d, d)]);
+                let mut local: Vec<usize> = (0..n)
+                    .filter(|&k| {
+                        (k == 0 || value(k) >= value(k - 1))
+                            && (k + 1 == n || value(k) >= value(k + 1))
+                    })
+                    .collect();
+                local.sort_by(|&i, &j| value(j).total_cmp(&value(i)));
+                local
+                    .iter()
+                    .take(2)
+                    .map(|&k| {
+                        let (mut lo, mut hi) =
+                            (scan[k.saturating_sub(1)], scan[(k + 1).min(n - 1)]);
+                        let mut best = (scan[k], value(k));
+                        for _ in 0..3 {
+                            let lines: Vec<f64> =
+                                (0..=20).map(|j| lo + (hi - lo) * j as f64 / 20.0).collect();
+                            let v = at(&lines);
+                            let j = (0..=20).max_by(|&i, &j| v[i].total_cmp(&v[j])).unwrap();
+                            if v[j] > best.1 {
+                                best = (lines[j], v[j]);
+                            }
+                            (lo, hi) = (lines[j.saturating_sub(1)], lines[(j + 1).min(20)]);
+                        }
+                        best
+                    })
+                    .max_by(|x, y| x.1.total_cmp(&y.1))
+                    .unwrap()
             };
-            let (best_at, best) = search(peak_at[d], &|h| h.norm());
-            let (_, lowest) = search(min_re_at[d], &|h| -h.re);
+            let (best_at, best) = search(&|h| h.norm());
+            let (_, lowest) = search(&|h| -h.re);
             let lowest = -lowest;
             let context = format!("({psi:.1}, {theta:.1}) axis {d}");
             // A peak at the band's end is the skirt of a mode past it: its value is checked,

@@ -9,6 +9,7 @@
 
 use std::path::Path;
 
+use covalid::record::sdk as rerun;
 use covalid::{
     maps::{
         figures::{MapFigure, MapFigurePoint, SweepFigure, SweepSeries, viridis},
@@ -16,10 +17,8 @@ use covalid::{
     },
     record::{record_map, record_sweep},
 };
-use rerun::{
-    ChunkStore, ChunkStoreConfig,
-    external::{arrow::array::Array, image},
-};
+use re_chunk_store::{ChunkStore, ChunkStoreConfig};
+use rerun::external::arrow::array::Array;
 
 const N: usize = 21;
 const T: f64 = 40.0;

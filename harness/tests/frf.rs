@@ -1,11 +1,9 @@
 //! `covalid frf` as a user runs it: the JSON's fields and conventions, the sources against
 //! each other, the PNG, and the refusals (exit 2 naming the field).
 
-mod common;
-
 use std::process::Output;
 
-use common::{covalid_in, root};
+use crate::common::{covalid_in, root};
 use serde_json::Value;
 
 fn covalid(args: &[&str]) -> Output {

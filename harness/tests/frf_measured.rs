@@ -13,21 +13,24 @@
 //! - a planted change, the base joints' three translational stiffnesses x 0.9 in a modified
 //!   scenario file: the home pose's zz FRAC falls from 0.99931 to 0.99355 and every pose's least
 //!   FRAC falls (0.99883 to 0.99355 at home, 0.99869 to 0.99839 at (0, 40, 775), this round);
-//!   asserted: zz at home under 0.997 and each pose's minimum lower, and exit 1 at
+//!   asserted: zz at home under 0.997 and each pose's minimum lower; the defaults exit 1 on
+//!   zz's level (0.9908 of the FE's unchanged, 0.9375 planted), and FRAC alone at
 //!   `--min-frac 0.997`. The joints' dampers x 1.1 would not do: under the test's exponential
 //!   window (1 / tau = 58 /s against the lowest modes' own decay zeta w of about 5 /s) the
 //!   least FRACs moved by 3e-5 or less, inside the noise (README).
+//! - scale and sign, which FRAC cannot see: values 1000 times too large fail on level, CSF and
+//!   peak compliance; a reversed reference direction fails on its record's sign;
+//! - which FRFs are judged, from both sides: a coupling the FE predicts and the test lacks is
+//!   judged by the FE's share and fails;
 //! - pyuff reads the measured file: 164 then 18 datasets 58, each with covalid's nodes,
 //!   directions, ID lines and values (to E20.12's 5e-13 relative).
 //! - bad input exits 2 naming the field: a missing file, a file without dataset 58, a pair of
 //!   directions given twice at a pose, a record without its window line, --pose against the
 //!   file's pose lines; an existing --out is kept without --force.
 
-mod common;
-
 use std::{path::PathBuf, process::Output, sync::OnceLock};
 
-use common::{covalid_in, floats, python_json, pyuff_present, root};
+use crate::common::{covalid_in, floats, python_json, pyuff_present, root};
 use covalid::calibration::uff58;
 use serde_json::Value;
 
@@ -115,10 +118,12 @@ fn the_same_scenario_correlates_near_but_not_at_one() {
     for (name, f) in poses.iter().flatten() {
         assert!((0.998..0.9995).contains(f), "{name}: FRAC {f}");
     }
-    // CSF per line sees amplitude: its median stays near 1 (measured 0.99565 and 0.99534).
+    // CSF per line sees amplitude: its median stays near 1 (measured 0.978 and 0.986: the
+    // vanishing transfer records' noise, 1 % of each hit's strongest record, weighs where
+    // every record is small), and above the default limit 0.9.
     for p in r["poses"].as_array().unwrap() {
         let median = p["csf_summary"]["median"].as_f64().unwrap();
-        assert!((0.99..1.0).contains(&median), "CSF median {median}");
+        assert!((0.95..1.0).contains(&median), "CSF median {median}");
         assert!(p["window"]["tau_s"].as_f64().unwrap() > 0.0);
     }
 }
@@ -141,9 +146,20 @@ fn a_planted_stiffness_change_lowers_frac() {
     let scenario = dir.path().join("k09.toml");
     std::fs::write(&scenario, planted).unwrap();
     let s = scenario.display().to_string();
+    // The defaults catch it (exit 1), by what 10 % softer base joints move most: the level of
+    // H zz at home, whose mode lies above the band (0.9908 of the FE's unchanged, 0.9375
+    // planted, this round), beyond the 3 % limit.
     let o = correlate(&[&s, "--json"]);
-    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
-    let changed = judged(&json(&o));
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let changed_json = json(&o);
+    let quantities: Vec<&str> = changed_json["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["quantity"].as_str().unwrap())
+        .collect();
+    assert!(quantities.contains(&"amplitude"), "{quantities:?}");
+    let changed = judged(&changed_json);
     let zz = |p: &[(String, f64)]| p.iter().find(|x| x.0 == "zz").unwrap().1;
     assert!(zz(&changed[0]) < 0.997, "zz at home: {}", zz(&changed[0]));
     assert!(
@@ -159,12 +175,150 @@ fn a_planted_stiffness_change_lowers_frac() {
             least(c)
         );
     }
-    // Between the two: the gate sees it.
-    let o = correlate(&[&s, "--min-frac", "0.997"]);
+    // FRAC alone between the two: the gate sees it with the other limits opened wide.
+    let wide = [
+        "--min-csac",
+        "0",
+        "--min-csf",
+        "0",
+        "--max-frequency-gap-pct",
+        "100",
+        "--max-compliance-gap-pct",
+        "1000",
+        "--max-amplitude-gap-pct",
+        "1000",
+    ];
+    let o = correlate(&[&[s.as_str(), "--min-frac", "0.997"][..], &wide[..]].concat());
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
     assert!(text(&o.stderr).contains("FRAC"), "{}", text(&o.stderr));
-    let o = correlate(&["--min-frac", "0.997"]);
+    let o = correlate(&[&["--min-frac", "0.997"][..], &wide[..]].concat());
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+}
+
+/// The records of the shared test with `change` applied, written to a new file, and
+/// `correlate --frf` of it (with `extra`) as JSON with its exit code.
+fn correlate_changed(change: impl Fn(&mut Vec<uff58::FrfRecord>), extra: &[&str]) -> (i32, Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut records = uff58::read58(measured()).unwrap();
+    change(&mut records);
+    let file = dir.path().join("changed.unv");
+    uff58::write58(&file, &records).unwrap();
+    let file = file.display().to_string();
+    let mut args = vec!["correlate", "--frf", &file, "--json"];
+    args.extend_from_slice(extra);
+    let o = covalid_in(&args, dir.path());
+    (o.status.code().unwrap(), json(&o))
+}
+
+fn findings(r: &Value) -> Vec<(String, Option<i64>)> {
+    r["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            (
+                f["quantity"].as_str().unwrap().to_string(),
+                f["record"].as_i64(),
+            )
+        })
+        .collect()
+}
+
+/// Scale and sign, which FRAC cannot see: every value 1000 times too large (millimetres
+/// written under a metre label) fails on every judged FRF's level, on CSF and on every judged
+/// peak's compliance; one record whose reference direction is reversed fails on its sign
+/// (its sign correlation near -1) and lowers the pose's CSAC. FRAC passes both, as the issue
+/// that asked for this found.
+#[test]
+fn scale_and_sign_are_judged() {
+    let (code, r) = correlate_changed(
+        |rs| {
+            for x in rs.iter_mut() {
+                for v in &mut x.values {
+                    *v *= 1000.0;
+                }
+            }
+        },
+        &[],
+    );
+    assert_eq!(code, 1);
+    let f = findings(&r);
+    for q in ["amplitude", "csf", "compliance_gap"] {
+        assert!(f.iter().any(|x| x.0 == q), "{q}: {f:?}");
+    }
+    assert!(
+        !f.iter().any(|x| x.0 == "frac"),
+        "FRAC is blind to scale: {f:?}"
+    );
+
+    let (_, unchanged) = correlate_changed(|_| {}, &[]);
+    // Record 5 is H yy at home; its reference said -Y while the values stay those of +Y.
+    let (code, r) = correlate_changed(
+        |rs| rs[4].reference_direction = uff58::UffDirection::MinusY,
+        &[],
+    );
+    assert_eq!(code, 1);
+    let f = findings(&r);
+    // Its sign, and the pose's CSAC and CSF (a sign is shape and amplitude at every line).
+    for x in [("sign", Some(5)), ("csac", None), ("csf", None)] {
+        assert!(f.contains(&(x.0.to_string(), x.1)), "{x:?}: {f:?}");
+    }
+    assert!(
+        !f.iter().any(|x| x.0 == "frac"),
+        "FRAC is blind to sign: {f:?}"
+    );
+    let yy = &r["poses"][0]["frfs"][4];
+    assert_eq!(
+        (yy["output"].as_str(), yy["input"].as_str()),
+        (Some("y"), Some("y"))
+    );
+    assert!(yy["sign_correlation"].as_f64().unwrap() < -0.99, "{yy}");
+    let csac = |r: &Value| r["poses"][0]["csac_summary"]["median"].as_f64().unwrap();
+    assert!(
+        csac(&r) < csac(&unchanged) - 0.05,
+        "CSAC median {} against {}",
+        csac(&r),
+        csac(&unchanged)
+    );
+}
+
+/// Which FRFs are judged is decided from both sides: at home the symmetric transfer FRFs
+/// vanish in the FE and are noise in the test (neither judged); a record the FE predicts and
+/// the test lacks (H zz shrunk below the noise floor) is judged by the FE's share and fails.
+#[test]
+fn a_coupling_the_test_lacks_is_judged() {
+    let (code, r) = correlate_changed(|_| {}, &[]);
+    assert_eq!(code, 0, "{:?}", findings(&r));
+    let home = r["poses"][0]["frfs"].as_array().unwrap();
+    let by = |o: &str, i: &str| {
+        home.iter()
+            .find(|f| f["output"] == o && f["input"] == i)
+            .unwrap()["judged_by"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(by("x", "x"), "both");
+    assert_eq!(by("z", "x"), "neither");
+    // Record 9 is H zz at home: its values shrunk to a thousandth, below the test's noise
+    // floor (1 % of the hit's strongest record), which the FE predicts at 8.5 % of it.
+    let (code, r) = correlate_changed(
+        |rs| {
+            for v in &mut rs[8].values {
+                *v *= 1e-3;
+            }
+        },
+        &[],
+    );
+    assert_eq!(code, 1);
+    let zz = &r["poses"][0]["frfs"][8];
+    assert_eq!(zz["judged_by"], "fe", "{zz}");
+    // Its level fails (FRAC does not: the record, noise and all, kept its shape).
+    assert!(
+        findings(&r).contains(&("amplitude".to_string(), Some(9))),
+        "{:?}",
+        findings(&r)
+    );
 }
 
 /// Prints what pyuff reads of the file: per dataset its type, and for 58 the fields covalid
@@ -303,6 +457,30 @@ fn bad_input_is_refused_naming_the_field() {
     let file = at("no-window.unv");
     uff58::write58(std::path::Path::new(&file), &no_window).unwrap();
     refused(&file, &[], "(window)");
+
+    // A force window the exponential line cannot stand beside.
+    let mut transient = records.clone();
+    for n in &mut transient[2].notes {
+        if n.starts_with("window") {
+            n.push_str(" force transient");
+        }
+    }
+    let file = at("transient.unv");
+    uff58::write58(std::path::Path::new(&file), &transient).unwrap();
+    refused(&file, &[], "force windowed");
+    // ... and one it can: the same line saying the hit was an impulse reads.
+    let mut impulse = records.clone();
+    for r in &mut impulse {
+        for n in &mut r.notes {
+            if n.starts_with("window") {
+                n.push_str(" force impulse");
+            }
+        }
+    }
+    let file = at("impulse.unv");
+    uff58::write58(std::path::Path::new(&file), &impulse).unwrap();
+    let o = covalid_in(&["correlate", "--frf", &file], dir.path());
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
 
     // --pose against the file's own pose lines.
     let file = measured().display().to_string();

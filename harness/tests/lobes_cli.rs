@@ -12,11 +12,9 @@
 //! - bad cutting data refused with exit 2, naming the field, the value and the range;
 //! - an existing PNG kept without --force.
 
-mod common;
-
 use std::path::Path;
 
-use common::covalid_in;
+use crate::common::covalid_in;
 use serde_json::Value;
 
 const CUT: [&str; 10] = [

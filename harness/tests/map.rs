@@ -2,9 +2,7 @@
 //! FE solution and to physics), what they write, and how they refuse bad input; and a map of
 //! the 3-PRS head (rails, carriages, their strokes).
 
-mod common;
-
-use common::{covalid_in, root};
+use crate::common::{covalid_in, root};
 use covalid_model::{ModalParams, Params, analyze, params::pose_deg_mm};
 use serde_json::Value;
 

@@ -2,8 +2,6 @@
 //! the UFF reader reads the files pyuff writes (`harness/tests/data/uff/generate.py`), not only
 //! its own; bad measured files are bad input to the binary (exit 2).
 
-mod common;
-
 use std::path::{Path, PathBuf};
 
 use covalid::calibration::{
@@ -323,7 +321,7 @@ fn bad_measured_files_are_bad_input() {
     let logs = tempfile::tempdir().unwrap();
     let (_d, path) = temp("f.csv", &format!("{FREQUENCY_HEADER}0,0,775,1,61.3,0\n"));
     for command in ["correlate", "update"] {
-        let out = common::covalid_in(
+        let out = crate::common::covalid_in(
             &[command, "--measured", path.to_str().unwrap(), "--no-rrd"],
             logs.path(),
         );
@@ -339,7 +337,7 @@ fn bad_measured_files_are_bad_input() {
         "f.csv",
         &format!("{FREQUENCY_HEADER}0,0,5000,1,61.3,0.02\n"),
     );
-    let out = common::covalid_in(
+    let out = crate::common::covalid_in(
         &[
             "correlate",
             "--measured",
@@ -355,7 +353,7 @@ fn bad_measured_files_are_bad_input() {
         String::from_utf8_lossy(&out.stderr)
     );
     // A missing file.
-    let out = common::covalid_in(
+    let out = crate::common::covalid_in(
         &["update", "--measured", "no/such/file.csv", "--no-rrd"],
         logs.path(),
     );
@@ -379,7 +377,7 @@ fn a_sensor_on_a_limb_the_machine_lacks() {
     let sensors = measured::read_sensors(&path).unwrap();
     assert_eq!(sensors[0].body, SensorBody::Limb(3));
     let at = |name: &str| dir.path().join(name).display().to_string();
-    let o = common::covalid_in(
+    let o = crate::common::covalid_in(
         &[
             "measure",
             "--pose",
@@ -414,7 +412,7 @@ fn measure_and_correlate_on_the_2upr_spr() {
     let sensors = "harness/tests/data/sensors/exechon-hammer-20.csv";
     let scenario = "scenarios/exechon-2upr-spr.toml";
     let (freqs, shapes) = (at("f.csv"), at("s.csv"));
-    let o = common::covalid_in(
+    let o = crate::common::covalid_in(
         &[
             "measure",
             scenario,
@@ -437,7 +435,7 @@ fn measure_and_correlate_on_the_2upr_spr() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let o = common::covalid_in(
+    let o = crate::common::covalid_in(
         &[
             "correlate",
             scenario,

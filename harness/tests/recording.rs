@@ -2,12 +2,11 @@
 //! (`ChunkStore::from_rrd_reader`), with the expected entities and row counts; never replacing
 //! a file without --force. Everything goes to a temporary folder.
 
-mod common;
-
 use std::{collections::BTreeMap, path::Path};
 
-use common::{covalid_in as covalid, root};
-use rerun::{ChunkStore, ChunkStoreConfig};
+use crate::common::{covalid_in as covalid, root};
+use covalid::record::sdk as rerun;
+use re_chunk_store::{ChunkStore, ChunkStoreConfig};
 
 /// Rows per entity path of the recording's data store (the blueprint store left out).
 fn rows_per_entity(path: &Path) -> BTreeMap<String, usize> {
@@ -138,8 +137,8 @@ fn correlate_and_update_record_their_tables() {
     let dir = tempfile::tempdir().unwrap();
     let at = |name: &str| dir.path().join(name).display().to_string();
     let (freqs, shapes) =
-        common::measure_into(dir.path(), &["0,0,775", "60,40,775"], &["--modes", "4"]);
-    let sensors = common::SENSORS;
+        crate::common::measure_into(dir.path(), &["0,0,775", "60,40,775"], &["--modes", "4"]);
+    let sensors = crate::common::SENSORS;
     let measured = [
         "--measured",
         &freqs,
@@ -286,13 +285,19 @@ fn the_summaries_are_markdown_tables() {
         modes: 6,
         noise_hz: 0.02,
         shape_noise: 0.01,
-        sensors: measured::read_sensors(&root().join(common::SENSORS)).unwrap(),
+        sensors: measured::read_sensors(&root().join(crate::common::SENSORS)).unwrap(),
         seed: 1,
     };
     let m = measure(&truth, &campaign).unwrap();
     let settings = PairingSettings::default();
     let poses = correlate(&model.params, &m, &settings).unwrap();
-    let r = covalid::cli::correlate_report(&model, "measured.csv", &m, &poses, &settings);
+    let r = covalid::calibration::correlate_report::report(
+        &model,
+        "measured.csv",
+        &m,
+        &poses,
+        &settings,
+    );
     assert!(r.unpaired > 0, "the case should leave modes unpaired");
     let text = covalid::record::correlate_markdown(&r);
     assert_eq!(assert_tables_well_formed(&text), 2, "{text}");
@@ -313,7 +318,7 @@ fn the_summaries_are_markdown_tables() {
         .collect();
     let s = UpdateSettings::default();
     let o = update(&model.params, &m, &priors, &s).unwrap();
-    let r = covalid::cli::update_report(&model, "measured.csv", &o, &s, None, 0.0);
+    let r = covalid::calibration::update_report::report(&model, "measured.csv", &o, &s, None, 0.0);
     let text = covalid::record::update_markdown(&r);
     assert_eq!(assert_tables_well_formed(&text), 2, "{text}");
     assert!(text.contains("**Verdict: DISAGREEMENT**"), "{text}");

@@ -4,9 +4,7 @@
 //! overrides land on their own limbs only. The `[reach]` table: optional, its defaults the
 //! model's, bad values refused with exit code 2.
 
-mod common;
-
-use common::root;
+use crate::common::root;
 use covalid::scenario::{self, Source};
 use covalid_model::{
     Params,
@@ -75,8 +73,8 @@ fn free_axis_variant_differs_only_in_the_option() {
         for c in &mut joint.rotational.components {
             assert!(c.stiffness[0].is_some());
             c.stiffness[0] = None;
-            // Its damper goes with it (a damper on a free axis carries no force).
-            c.damping[0] = 0.0;
+            // Its damper goes with it (a ratio's damper on a free axis is none: both models
+            // convert it on held axes only).
         }
     }
     assert_eq!(free.params.machine, expected);
@@ -132,14 +130,11 @@ fn per_limb_overrides_land_on_their_limb_only() {
     let s = scenario::load_file(&root().join("scenarios/a3-prototype-asymmetric.toml")).unwrap();
     let mut expected = Params::prototype().machine;
     let limbs = &mut expected.limbs;
-    // The dampers are given as a ratio at a frequency: c = 2 zeta k / (2 pi f) follows k.
-    let damper = |k: f64| 2.0 * 0.03 * k / (2.0 * std::f64::consts::PI * 100.0);
+    // The dampers are given as a ratio at a frequency, kept so in the description (each
+    // model converts it), so they follow the stiffness without being written again.
     for c in &mut limbs[0].platform_joint.translational.components {
         for k in c.stiffness.iter_mut().flatten() {
             *k *= 0.7;
-        }
-        for d in &mut c.damping {
-            *d *= 0.7;
         }
     }
     limbs[1].masses[0].mass_kg = 25.0;
@@ -147,7 +142,6 @@ fn per_limb_overrides_land_on_their_limb_only() {
         unreachable!()
     };
     joint.translational.components[0].stiffness[0] = Some(456.0e6);
-    joint.translational.components[0].damping[0] = damper(456.0e6);
     // Its spindle nose, 150 mm beyond A along w (the lever its tool-point response needs).
     expected.platform.tool_point_m = nalgebra::Vector3::new(0.0, 0.0, 0.15);
     let got = &s.params.machine;
@@ -159,10 +153,7 @@ fn per_limb_overrides_land_on_their_limb_only() {
             a.components.len() == b.components.len()
                 && a.components.iter().zip(&b.components).all(|(x, y)| {
                     x.name == y.name
-                        && x.damping
-                            .iter()
-                            .zip(&y.damping)
-                            .all(|(p, q)| ((p - q) / q).abs() < 1e-12)
+                        && x.damping == y.damping
                         && x.stiffness
                             .iter()
                             .zip(&y.stiffness)
@@ -329,11 +320,109 @@ fn bad_reach_values_exit_2_naming_the_field() {
     ];
     for (old, new, needles) in cases {
         std::fs::write(&path, prototype_with(old, new)).unwrap();
-        let o = common::covalid_in(&["modes", path.to_str().unwrap()], logs.path());
+        let o = crate::common::covalid_in(&["modes", path.to_str().unwrap()], logs.path());
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{new}: {err}");
         for n in *needles {
             assert!(err.contains(n), "{new}: stderr does not name {n:?}: {err}");
+        }
+    }
+}
+
+/// The reach's disc search (a 5 deg grid, its local extremes refined) against a brute force
+/// written here, the search it replaced: a 1 deg by theta_max / 40 grid, its single best point
+/// refined by a compass search to 1e-10 rad. On every suite scenario and the test machines,
+/// at the work plane and at the workspace's bottom, every limb's extremes agree to 1e-9 m
+/// (the stroke check's tolerance, `reach::STROKE_TOLERANCE_M`: what the ranges are for).
+#[test]
+fn the_disc_search_finds_what_a_brute_force_finds() {
+    use covalid_model::{
+        Pose, inverse_position,
+        reach::{STROKE_TOLERANCE_M, disc_ranges},
+    };
+    let brute = |machine: &covalid_model::machine::Machine, z_m: f64, theta_max: f64| {
+        let d = |psi: f64, theta: f64| -> Vec<f64> {
+            let pose = Pose {
+                psi_rad: psi,
+                theta_rad: theta.clamp(0.0, theta_max),
+                z_m,
+            };
+            inverse_position(machine, &pose)
+                .unwrap()
+                .limbs
+                .iter()
+                .map(|l| l.actuated_m())
+                .collect()
+        };
+        let n = machine.limbs.len();
+        let mut out = Vec::new();
+        for limb in 0..n {
+            for sign in [-1.0, 1.0] {
+                let mut best = (0.0, 0.0, -sign * f64::INFINITY);
+                for it in 0..=40 {
+                    let theta = theta_max * it as f64 / 40.0;
+                    for ip in 0..360 {
+                        let psi = (ip as f64).to_radians();
+                        let v = d(psi, theta)[limb];
+                        if sign * (v - best.2) > 0.0 {
+                            best = (psi, theta, v);
+                        }
+                        if it == 0 {
+                            break;
+                        }
+                    }
+                }
+                let mut step = 1f64.to_radians();
+                while step > 1e-10 {
+                    let mut moved = false;
+                    for (dp, dt) in [(step, 0.0), (-step, 0.0), (0.0, step), (0.0, -step)] {
+                        let (p, t) = (best.0 + dp, (best.1 + dt).clamp(0.0, theta_max));
+                        let v = d(p, t)[limb];
+                        if sign * (v - best.2) > 0.0 {
+                            best = (p, t, v);
+                            moved = true;
+                        }
+                    }
+                    if !moved {
+                        step /= 2.0;
+                    }
+                }
+                out.push(best.2);
+            }
+        }
+        out
+    };
+    let mut files: Vec<_> = std::fs::read_dir(root().join("scenarios"))
+        .unwrap()
+        .chain(std::fs::read_dir(root().join("harness/tests/data/machines")).unwrap())
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 12, "{files:?}");
+    for file in files {
+        let s = scenario::load_file(&file).unwrap();
+        let w = s.workspace();
+        let machine = &s.params.machine;
+        for z in [w.h_max_m, w.h_max_m - w.stroke_m] {
+            // A disc below the reachable workspace (a machine with strokes of its own) is
+            // not searched by the rules either.
+            let Ok(fast) = disc_ranges(machine, z, w.theta_max_rad) else {
+                continue;
+            };
+            let slow = brute(machine, z, w.theta_max_rad);
+            for (i, r) in fast.iter().enumerate() {
+                for (k, got) in [r.min.d_m, r.max.d_m].into_iter().enumerate() {
+                    let want = slow[2 * i + k];
+                    assert!(
+                        (got - want).abs() < STROKE_TOLERANCE_M,
+                        "{}: z {z} limb {} {}: {got} against the brute force's {want}",
+                        file.display(),
+                        i + 1,
+                        ["min", "max"][k]
+                    );
+                }
+            }
         }
     }
 }

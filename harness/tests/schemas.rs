@@ -5,13 +5,11 @@
 //! (the 3-PRS with its rails, the 2UPR-SPR with its U and R joints): every output carries
 //! `schema_version` 3 and the `machine` it is about (its topology and each limb's joint
 //! sequence). After a deliberate change of a report type,
-//! `COVALID_UPDATE_SCHEMAS=1 cargo test -p covalid --test schemas` rewrites the files.
-
-mod common;
+//! `COVALID_UPDATE_SCHEMAS=1 cargo test -p covalid --test harness schemas::` rewrites the files.
 
 use std::path::PathBuf;
 
-use common::{covalid_in, root};
+use crate::common::{covalid_in, root};
 
 fn schema_path(name: &str) -> PathBuf {
     root()
@@ -35,7 +33,7 @@ fn checked_in_schemas_match_the_report_types() {
     }
     assert!(
         stale.is_empty(),
-        "out of date (COVALID_UPDATE_SCHEMAS=1 cargo test -p covalid --test schemas rewrites \
+        "out of date (COVALID_UPDATE_SCHEMAS=1 cargo test -p covalid --test harness schemas:: rewrites \
          them): {stale:?}"
     );
 }
@@ -156,8 +154,8 @@ fn every_output_validates_against_its_schema() {
     );
     // A virtual hammer test at one pose, correlated and updated from.
     let test = tempfile::tempdir().unwrap();
-    let (freqs, shapes) = common::measure_into(test.path(), &["60,40,775"], &[]);
-    let sensors = common::SENSORS;
+    let (freqs, shapes) = crate::common::measure_into(test.path(), &["60,40,775"], &[]);
+    let sensors = crate::common::SENSORS;
     let measured = [
         "--measured",
         &freqs,

@@ -30,15 +30,13 @@
 //! Measured here: worst 1.9e-7 (section.w1_mm, mode 1 at (30, 25, 775)); with h = 1e-3 v the
 //! same entry differs by 1.8e-5, 100 times more, so the agreement is truncation-limited.
 
-mod common;
-
 use std::{path::Path, process::Output};
 
 use covalid::scenario::{self, Source};
 use covalid_model::{ModalParams, Pose, analyze, params::pose_deg_mm};
 use serde_json::Value;
 
-use common::{covalid_in, root};
+use crate::common::{covalid_in, root};
 
 /// Relative finite-difference step (absolute, in field units, for a field at zero).
 const H_REL: f64 = 1e-4;
@@ -513,4 +511,46 @@ fn the_2upr_spr_at_a_tilt() {
     assert_eq!(json["machine"]["topology"], "2UPR-SPR");
     let (worst, line) = check_pose(&text, &json["poses"][0], false, 45);
     println!("{name}: worst agreement {worst:.1e} ({line})");
+}
+
+/// A shared station mass is resolved per limb by its name: with limb 2 adding a mass whose
+/// name sorts before the shared motor's (`a_nut`) and limb 3 one after it (`z_nut`), the
+/// shared `limb.masses.motor.mass_kg` still moves the three motors and nothing else (the
+/// regression: stored by limb 1's index and reused, it summed the nuts), and each limb's own
+/// mass is a parameter of its own; all three against finite differences of the file.
+#[test]
+fn a_shared_mass_is_found_by_name_beside_a_limbs_own_masses() {
+    let mut text = scenario_text("a3-prototype-motor");
+    text.push_str(
+        "\n[limbs.2.masses.a_nut]\nstation = \"front\"\nmass_kg = 3.0\n\
+         \n[limbs.3.masses.z_nut]\nstation = \"base-joint\"\nmass_kg = 2.0\n",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("nuts.toml");
+    std::fs::write(&path, &text).unwrap();
+    let path = path.display().to_string();
+    let json = run_json(&[
+        "sensitivity",
+        &path,
+        "--pose",
+        "30,25,775",
+        "--parameter",
+        "limb.masses.motor.mass_kg",
+        "--parameter",
+        "limbs.2.masses.a_nut.mass_kg",
+        "--parameter",
+        "limbs.3.masses.z_nut.mass_kg",
+        "--json",
+    ]);
+    let pose = &json["poses"][0];
+    assert_eq!(
+        fields_of(pose),
+        [
+            "limb.masses.motor.mass_kg",
+            "limbs.2.masses.a_nut.mass_kg",
+            "limbs.3.masses.z_nut.mass_kg"
+        ]
+    );
+    let (worst, line) = check_pose(&text, pose, false, 3);
+    println!("nuts: worst agreement {worst:.1e} ({line})");
 }

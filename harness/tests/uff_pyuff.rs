@@ -9,9 +9,7 @@
 //! unless `COVALID_REQUIRE_PYUFF=1` (as `.ci/run` sets, after installing pyuff), when a
 //! missing python3 or pyuff fails it.
 
-mod common;
-
-use common::{floats, python_json, pyuff_present};
+use crate::common::{floats, python_json, pyuff_present};
 
 use covalid::{
     calibration::uff::{self, UffMode, UffNode},

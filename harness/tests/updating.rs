@@ -11,8 +11,6 @@
 //!   scenario there, its frequencies are many times closer than the prior model's.
 //! - The CLI writes an updated scenario that `covalid run` accepts, and never replaces a file.
 
-mod common;
-
 use covalid::{
     calibration::{
         correlate::{PairingSettings, correlate},
@@ -55,7 +53,7 @@ const STIFFNESSES: [&str; 15] = [
 ];
 
 fn prototype() -> Scenario {
-    scenario::load_file(&common::root().join("scenarios/a3-prototype.toml")).unwrap()
+    scenario::load_file(&crate::common::root().join("scenarios/a3-prototype.toml")).unwrap()
 }
 
 /// The scenario field of `p`.
@@ -94,7 +92,8 @@ fn pose(psi_deg: f64, theta_deg: f64, z_mm: f64) -> PoseSpec {
 /// 2 % of each shape's RMS at every sensor.
 fn campaign() -> Campaign {
     let sensors =
-        measured::read_sensors(&common::root().join("scenarios/sensors/a3-hammer-20.csv")).unwrap();
+        measured::read_sensors(&crate::common::root().join("scenarios/sensors/a3-hammer-20.csv"))
+            .unwrap();
     Campaign {
         poses: vec![
             pose(0.0, 0.0, 775.0),
@@ -228,15 +227,13 @@ fn the_data_recover_what_they_determine_and_name_what_they_do_not() {
     );
 }
 
-#[test]
-fn the_updated_model_predicts_poses_nobody_measured() {
-    let s = prototype();
-    let truth = truth(&s);
-    let o = updated(&s, &measure(&truth, &campaign()).unwrap());
-    // Two poses the campaign did not visit: another azimuth and tilt, and another height.
+/// The worst relative error of the six lowest FE frequencies of `params` at two poses the
+/// campaign did not visit (another azimuth and tilt, and another height), against the twin
+/// of the truth there.
+fn worst_at_unused_poses(truth: &Scenario, params: &Params) -> f64 {
     let unused = [pose(120.0, 25.0, 775.0), pose(270.0, 35.0, 700.0)];
     let reference = measure(
-        &truth,
+        truth,
         &Campaign {
             poses: unused.to_vec(),
             modes: 6,
@@ -247,21 +244,29 @@ fn the_updated_model_predicts_poses_nobody_measured() {
         },
     )
     .unwrap();
-    let worst = |params: &Params| {
-        unused
-            .iter()
-            .flat_map(|p| {
-                let mut twin: Vec<f64> = reference.at(p).iter().map(|m| m.frequency_hz).collect();
-                twin.sort_by(f64::total_cmp);
-                fe_frequencies(params, p)
-                    .into_iter()
-                    .zip(twin)
-                    .map(|(fe, tw)| ((fe - tw) / tw).abs())
-                    .collect::<Vec<_>>()
-            })
-            .fold(0.0f64, f64::max)
-    };
-    let (before, after) = (worst(&s.params), worst(&o.params));
+    unused
+        .iter()
+        .flat_map(|p| {
+            let mut twin: Vec<f64> = reference.at(p).iter().map(|m| m.frequency_hz).collect();
+            twin.sort_by(f64::total_cmp);
+            fe_frequencies(params, p)
+                .into_iter()
+                .zip(twin)
+                .map(|(fe, tw)| ((fe - tw) / tw).abs())
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0f64, f64::max)
+}
+
+#[test]
+fn the_updated_model_predicts_poses_nobody_measured() {
+    let s = prototype();
+    let truth = truth(&s);
+    let o = updated(&s, &measure(&truth, &campaign()).unwrap());
+    let (before, after) = (
+        worst_at_unused_poses(&truth, &s.params),
+        worst_at_unused_poses(&truth, &o.params),
+    );
     eprintln!(
         "worst relative error at unused poses: {:.3} % before, {:.3} % after",
         100.0 * before,
@@ -272,6 +277,58 @@ fn the_updated_model_predicts_poses_nobody_measured() {
     // measured ones saw less (measured 0.034 %). A tenth of the error before, and under 0.5 %.
     assert!(
         after < 0.1 * before && after < 0.005,
+        "worst relative error at unused poses: {:.3} % before, {:.3} % after",
+        100.0 * before,
+        100.0 * after
+    );
+}
+
+/// Frequencies alone (no shapes: the quick hammer test), the same truth and poses. Issue 22
+/// found this case crossing modes: the frequency pairing maximised a sum of
+/// 1 - |ln(f_FE / f_meas)|, which ties whenever the measured modes lie on one side of their
+/// partners, so measured 4 took FE 5 and measured 1 FE 2, and the update ended NOT CONVERGED
+/// with a chi-square of 1.6e4. Now frequency pairs keep their order (least squared log
+/// ratios): the update converges with its pairs settled, the misfit test passes, and the
+/// poses nobody measured come within a tenth of the prior model's error.
+#[test]
+fn frequencies_alone_update_the_model_for_poses_nobody_measured() {
+    let s = prototype();
+    let truth = truth(&s);
+    let quick = Campaign {
+        sensors: Vec::new(),
+        shape_noise: 0.0,
+        ..campaign()
+    };
+    let measurements = measure(&truth, &quick).unwrap();
+    assert_eq!(measurements.modes.len(), 18);
+    assert!(measurements.shapes.is_empty());
+    let o = updated(&s, &measurements);
+    assert!(
+        o.converged,
+        "{:?} after {} steps; pair warnings {:?}; comparisons {:#?}",
+        o.convergence, o.iterations, o.pair_warnings, o.comparisons_after
+    );
+    assert!(o.pair_warnings.is_empty(), "{:?}", o.pair_warnings);
+    assert!(o.unpaired.is_empty(), "{:?}", o.unpaired);
+    assert!(
+        o.misfit.passed,
+        "chi-square {} against {} at nu {}",
+        o.misfit.chi_square, o.misfit.threshold, o.misfit.dof
+    );
+    let (before, after) = (
+        worst_at_unused_poses(&truth, &s.params),
+        worst_at_unused_poses(&truth, &o.params),
+    );
+    eprintln!(
+        "frequencies alone: chi-square {:.2} (threshold {:.2}), worst relative error at unused \
+         poses {:.3} % before, {:.3} % after",
+        o.misfit.chi_square,
+        o.misfit.threshold,
+        100.0 * before,
+        100.0 * after
+    );
+    assert!(
+        after < 0.1 * before,
         "worst relative error at unused poses: {:.3} % before, {:.3} % after",
         100.0 * before,
         100.0 * after
@@ -346,8 +403,9 @@ fn correlation_of_the_truth_with_its_own_measurements_pairs_every_mode_by_shape(
 /// prior; `updating_honesty.rs` checks the command line's side.)
 #[test]
 fn a_component_the_model_does_not_have_is_refused_as_a_prior() {
-    let free = scenario::load_file(&common::root().join("scenarios/a3-prototype-free-r-axis.toml"))
-        .unwrap();
+    let free =
+        scenario::load_file(&crate::common::root().join("scenarios/a3-prototype-free-r-axis.toml"))
+            .unwrap();
     let truth = truth(&free);
     let measurements = measure(&truth, &campaign()).unwrap();
     let freed = Parameter::Limbs {
@@ -419,7 +477,7 @@ fn measure_correlate_update_chain_at_the_command_line() {
         "--seed",
         "7",
     ];
-    let out = common::covalid_in(&measure, &logs);
+    let out = crate::common::covalid_in(&measure, &logs);
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -435,13 +493,13 @@ fn measure_correlate_update_chain_at_the_command_line() {
         "{text}"
     );
     // A second run with the same outputs is refused before anything is written.
-    let again = common::covalid_in(&measure, &logs);
+    let again = crate::common::covalid_in(&measure, &logs);
     assert_eq!(again.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&again.stderr).contains("already exists"));
     assert_eq!(std::fs::read(&freqs).unwrap(), before);
 
     // Correlation of the prototype's FE model with its own twin, from the UFF file.
-    let out = common::covalid_in(
+    let out = crate::common::covalid_in(
         &[
             "correlate",
             "--measured",
@@ -478,14 +536,14 @@ fn measure_correlate_update_chain_at_the_command_line() {
         &updated,
         "--no-rrd",
     ];
-    let out = common::covalid_in(&update, &logs);
+    let out = crate::common::covalid_in(&update, &logs);
     assert_eq!(
         out.status.code(),
         Some(0),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let out = common::covalid_in(&["run", &updated, "--no-rrd"], &logs);
+    let out = crate::common::covalid_in(&["run", &updated, "--no-rrd"], &logs);
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -493,7 +551,7 @@ fn measure_correlate_update_chain_at_the_command_line() {
         String::from_utf8_lossy(&out.stderr)
     );
     let written = std::fs::read(&updated).unwrap();
-    let out = common::covalid_in(&update, &logs);
+    let out = crate::common::covalid_in(&update, &logs);
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(std::fs::read(&updated).unwrap(), written);
 
@@ -508,7 +566,7 @@ fn measure_correlate_update_chain_at_the_command_line() {
         (&["--parameter", "no.such_field"], &["no.such_field"]),
     ] {
         let args = [&["update", "--measured", &freqs, "--no-rrd"][..], extra].concat();
-        let out = common::covalid_in(&args, &logs);
+        let out = crate::common::covalid_in(&args, &logs);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         for n in needles {
@@ -516,7 +574,7 @@ fn measure_correlate_update_chain_at_the_command_line() {
         }
     }
     let missing = at("missing.csv");
-    let out = common::covalid_in(&["update", "--measured", &missing, "--no-rrd"], &logs);
+    let out = crate::common::covalid_in(&["update", "--measured", &missing, "--no-rrd"], &logs);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.csv"));
 }

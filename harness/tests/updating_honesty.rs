@@ -18,8 +18,6 @@
 //! - **The prior's spread** is the log-normal's relative standard deviation: s = sqrt(ln(1 +
 //!   r^2)), checked by hand in the output.
 
-mod common;
-
 use std::path::Path;
 
 use covalid::{
@@ -33,7 +31,7 @@ use serde_json::Value;
 const POSES: [&str; 3] = ["0,0,775", "0,40,775", "60,40,775"];
 
 fn run(args: &[&str], logs: &Path) -> (Option<i32>, Value, String) {
-    let o = common::covalid_in(args, logs);
+    let o = crate::common::covalid_in(args, logs);
     let stderr = String::from_utf8_lossy(&o.stderr).to_string();
     let json = serde_json::from_slice(&o.stdout).unwrap_or(Value::Null);
     (o.status.code(), json, stderr)
@@ -47,7 +45,7 @@ fn update_json(
 ) -> (Option<i32>, Value, String) {
     let mut args = vec!["update", "--measured", freqs, "--json", "--no-rrd"];
     if let Some(shapes) = shapes {
-        args.extend(["--sensors", common::SENSORS, "--shapes", shapes]);
+        args.extend(["--sensors", crate::common::SENSORS, "--shapes", shapes]);
     }
     args.extend_from_slice(extra);
     run(&args, logs)
@@ -61,7 +59,7 @@ fn f(v: &Value) -> f64 {
 fn a_missing_mass_is_a_misfit_not_a_precisely_identified_joint() {
     let dir = tempfile::tempdir().unwrap();
     let (freqs, shapes) =
-        common::measure_into(dir.path(), &POSES, &["scenarios/a3-prototype-motor.toml"]);
+        crate::common::measure_into(dir.path(), &POSES, &["scenarios/a3-prototype-motor.toml"]);
     let out = dir.path().join("updated.toml");
     let out_s = out.display().to_string();
     let (code, r, stderr) = update_json(&["--out", &out_s], &freqs, Some(&shapes), dir.path());
@@ -134,13 +132,13 @@ fn a_missing_mass_is_a_misfit_not_a_precisely_identified_joint() {
     assert!(!out.exists());
     assert!(stderr.contains("not written"), "{stderr}");
     // The tables say the same.
-    let o = common::covalid_in(
+    let o = crate::common::covalid_in(
         &[
             "update",
             "--measured",
             &freqs,
             "--sensors",
-            common::SENSORS,
+            crate::common::SENSORS,
             "--shapes",
             &shapes,
             "--no-rrd",
@@ -166,7 +164,7 @@ const FACTORS: [f64; 15] = [
 ];
 
 fn prototype() -> Scenario {
-    scenario::load_file(&common::root().join("scenarios/a3-prototype.toml")).unwrap()
+    scenario::load_file(&crate::common::root().join("scenarios/a3-prototype.toml")).unwrap()
 }
 
 fn pose(psi_deg: f64, theta_deg: f64, z_mm: f64) -> PoseSpec {
@@ -189,7 +187,8 @@ fn priors(s: &Scenario) -> Vec<Prior> {
 }
 
 fn campaign(noise_hz: f64) -> Campaign {
-    let sensors = measured::read_sensors(&common::root().join(common::SENSORS)).unwrap();
+    let sensors =
+        measured::read_sensors(&crate::common::root().join(crate::common::SENSORS)).unwrap();
     Campaign {
         poses: vec![
             pose(0.0, 0.0, 775.0),
@@ -273,7 +272,7 @@ fn without_model_form_error_the_misfit_test_passes_and_the_truth_is_recovered() 
 #[test]
 fn a_search_that_runs_out_of_steps_says_so() {
     let dir = tempfile::tempdir().unwrap();
-    let (freqs, shapes) = common::measure_into(
+    let (freqs, shapes) = crate::common::measure_into(
         dir.path(),
         &["60,40,775"],
         &["scenarios/a3-prototype-motor.toml"],
@@ -340,7 +339,7 @@ fn an_unpaired_measured_mode_is_listed_and_is_a_disagreement() {
     let dir = tempfile::tempdir().unwrap();
     let logs = dir.path();
     let freqs = dir.path().join("f.csv").display().to_string();
-    let o = common::covalid_in(&["measure", "--pose", "60,40,775", "--out", &freqs], logs);
+    let o = crate::common::covalid_in(&["measure", "--pose", "60,40,775", "--out", &freqs], logs);
     assert_eq!(o.status.code(), Some(0));
     // A seventh "mode" at 9 kHz: a measured peak no FE mode of the model comes near.
     let mut text = std::fs::read_to_string(&freqs).unwrap();
@@ -376,7 +375,7 @@ fn an_unpaired_measured_mode_is_listed_and_is_a_disagreement() {
         r["problems"]
     );
     // `correlate` is a diagnostic: it lists it and exits 0.
-    let o = common::covalid_in(&["correlate", "--measured", &freqs, "--no-rrd"], logs);
+    let o = crate::common::covalid_in(&["correlate", "--measured", &freqs, "--no-rrd"], logs);
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0));
     assert!(
@@ -390,7 +389,7 @@ fn an_unpaired_measured_mode_is_listed_and_is_a_disagreement() {
 /// so at home its lowest pair (and its fifth and sixth modes) are degenerate to rounding (the
 /// prototype's own I_u = 3.56 and I_v = 3.76 kg m^2 split the pair by 5e-5).
 fn symmetric(dir: &Path) -> String {
-    let text = std::fs::read_to_string(common::root().join("scenarios/a3-prototype.toml"))
+    let text = std::fs::read_to_string(crate::common::root().join("scenarios/a3-prototype.toml"))
         .unwrap()
         .replace("ipv0_kg_m2 = 3.76", "ipv0_kg_m2 = 3.56")
         .replace("name = \"a3-prototype\"", "name = \"a3-symmetric\"");
@@ -405,7 +404,7 @@ fn a_degenerate_cluster_is_compared_as_a_cluster() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = symmetric(dir.path());
     let (freqs, shapes) =
-        common::measure_into(dir.path(), &["0,0,775"], &[&scenario, "--seed", "3"]);
+        crate::common::measure_into(dir.path(), &["0,0,775"], &[&scenario, "--seed", "3"]);
     let (code, r, stderr) = update_json(&[&scenario], &freqs, Some(&shapes), dir.path());
     assert_eq!(code, Some(0), "{stderr}");
     // Six measured modes, four comparisons: the lateral pair and modes 5 and 6 are each one.
@@ -460,7 +459,7 @@ fn a_degenerate_cluster_is_compared_as_a_cluster() {
 #[test]
 fn the_prior_spread_is_the_log_normals_relative_standard_deviation() {
     let dir = tempfile::tempdir().unwrap();
-    let (freqs, shapes) = common::measure_into(dir.path(), &["60,40,775"], &[]);
+    let (freqs, shapes) = crate::common::measure_into(dir.path(), &["60,40,775"], &[]);
     // The scenario's default 0.3, and 50 % from the command line: s = sqrt(ln(1 + r^2)).
     for (extra, r, s) in [
         (&[][..], 0.3, (1.0f64 + 0.09).ln().sqrt()),
@@ -520,7 +519,7 @@ fn a_component_the_machine_does_not_have_is_no_parameter() {
     // a posterior for it.
     let dir = tempfile::tempdir().unwrap();
     let scenario = "scenarios/a3-prototype-free-r-axis.toml";
-    let (freqs, shapes) = common::measure_into(dir.path(), &["60,40,775"], &[scenario]);
+    let (freqs, shapes) = crate::common::measure_into(dir.path(), &["60,40,775"], &[scenario]);
     let (code, r, stderr) = update_json(&[scenario], &freqs, Some(&shapes), dir.path());
     assert_eq!(code, Some(0), "{stderr}");
     let fields: Vec<&str> = r["parameters"]
@@ -542,7 +541,7 @@ fn a_component_the_machine_does_not_have_is_no_parameter() {
         stderr.contains(freed) && stderr.contains("no value"),
         "{stderr}"
     );
-    let free = scenario::load_file(&common::root().join(scenario)).unwrap();
+    let free = scenario::load_file(&crate::common::root().join(scenario)).unwrap();
     let m = measured::read_frequencies(Path::new(&freqs)).unwrap();
     let m = Measurements {
         modes: m,

@@ -535,7 +535,7 @@ pub(crate) fn limb_blocks(
             base_joint: base_damper,
             rail: rail_damper,
         },
-        body_beta: limb.body.stiffness_damping_s,
+        body_beta: joints::body_beta(&limb.body.damping),
     }
 }
 

@@ -4,7 +4,7 @@
 //! the limb frame's axes (translations), three about the joint's rotation frame's axes. Each
 //! axis' stiffness is the series combination of the joint's components on it.
 
-use covalid_machine::SpringSet;
+use covalid_machine::{BodyDamping, Dampers, SpringComponent, SpringSet};
 use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3};
 
 /// The series stiffness of `set` per axis, 1/k = sum of 1/k_c over its components; 0 (free)
@@ -25,6 +25,29 @@ pub fn series(set: &SpringSet) -> Vector3<f64> {
     })
 }
 
+/// A component's dampers per axis, N·s/m or N·m·s/rad: as given, or from a damping ratio zeta
+/// at f on each held axis, c = 2 zeta k_c / (2 pi f), the damper whose loss factor
+/// omega c / k_c is 2 zeta at f (docs/machine-spec.md §7); 0 on a free axis.
+pub fn component_dampers(component: &SpringComponent) -> [f64; 3] {
+    match component.damping {
+        Dampers::PerAxis(c) => c,
+        Dampers::Ratio { ratio, at_hz } => std::array::from_fn(|a| {
+            component.stiffness[a].map_or(0.0, |k| {
+                2.0 * ratio * k / (2.0 * std::f64::consts::PI * at_hz)
+            })
+        }),
+    }
+}
+
+/// A body's beta (its beam's C = beta K), s: as given, or beta = 2 zeta / (2 pi f) from a
+/// ratio zeta at f, the ratio a stiffness-proportional mode at f has (docs/machine-spec.md §7).
+pub fn body_beta(damping: &BodyDamping) -> f64 {
+    match *damping {
+        BodyDamping::StiffnessProportional { beta_s } => beta_s,
+        BodyDamping::Ratio { ratio, at_hz } => 2.0 * ratio / (2.0 * std::f64::consts::PI * at_hz),
+    }
+}
+
 /// The dampers of `set` per axis, combined as its components are in series: each component
 /// a spring k_c with a damper c_c beside it, the chain one spring k (its [`series`]) and one
 /// damper `c = k^2 sum c_c / k_c^2` (docs/machine-spec.md §7). The rule: under a force F the
@@ -41,7 +64,7 @@ pub fn series_damping(set: &SpringSet) -> Vector3<f64> {
         let sum: f64 = set
             .components
             .iter()
-            .map(|c| c.stiffness[a].map_or(0.0, |kc| c.damping[a] / (kc * kc)))
+            .map(|c| c.stiffness[a].map_or(0.0, |kc| component_dampers(c)[a] / (kc * kc)))
             .sum();
         k[a] * k[a] * sum
     })

@@ -328,17 +328,29 @@ fn chain(limb: &Limb, index: usize, z_m: f64) -> Result<Chain, ModelError> {
             (joint, c0, Some((o, e)), z0, c0 + z0 * length)
         }
     };
-    // The limb frame's reference axis (§4): the base joint's, else the platform joint's.
+    // The limb frame's reference axis (§4): the base joint's, else the platform joint's, else,
+    // where a fixed platform joint holds the body (an S at the base), the platform placement
+    // frame's r axis, which turns with the platform. Only a limb that nothing holds about its
+    // own axis (S and S) spins: a fixed joint, like an R or a U, stops the spin.
     let platform_axis = joint_axis(&limb.platform_joint, &q);
-    let reference = joint_axis(base_joint, &q).or(platform_axis);
+    let platform_fixed = limb.platform_joint.kind == JointKind::Fixed;
+    let reference = joint_axis(base_joint, &q)
+        .or(platform_axis)
+        .or_else(|| platform_fixed.then(|| q.column(0).into_owned()));
     let x0 = reference
         .and_then(|a| perpendicular(&a, &z0))
         .ok_or_else(|| ModelError::IdleMotion {
             limb: index + 1,
             joint: JointRole::Base.to_string(),
-            why: "neither of its joints has an axis, so its body spins freely about its own \
-                  axis (give the base or the platform joint type R or U)"
-                .into(),
+            why: if reference.is_some() {
+                "its reference axis lies along the body at the reference configuration (spec \
+                 §4 makes it perpendicular to the body)"
+                    .into()
+            } else {
+                "neither of its joints holds it about its own axis (S at both ends), so its \
+                 body spins freely (give the base or the platform joint type R, U or fixed)"
+                    .into()
+            },
         })?;
     let y0 = z0.cross(&x0);
     for (joint, role) in [

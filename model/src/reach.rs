@@ -237,13 +237,24 @@ pub struct DiscRange {
 }
 
 /// The range of every limb's actuated coordinate over the disc z = `z_m`, theta in [0,
-/// `theta_max_rad`], all psi: a 1 deg by theta_max/40 grid, each extreme then refined by a
-/// compass search to 1e-10 rad. One range a limb. Errors if a pose on the way does not close.
+/// `theta_max_rad`], all psi. One range a limb. Errors if a pose on the way does not close.
+///
+/// A coarse polar grid first ([`DISC_PSI_STEPS`] by [`DISC_THETA_STEPS`]), then every grid
+/// point that is a local extreme of a limb's coordinate among its grid neighbours (the best
+/// [`DISC_CANDIDATES`] a limb and sense) refined by a compass search in (psi, theta), theta
+/// kept in [0, theta_max], from half a grid step to [`DISC_STEP_RAD`]; the best refined point
+/// is the extreme. The coordinate is smooth over the disc, so each of its local extremes lies
+/// within a grid step of a grid local extreme, and keeping several candidates guards against
+/// two extremes of nearly equal value (the grid's own error, half the curvature times a
+/// step squared, is about 1 mm). Poses are evaluated in parallel (rayon). `model/tests/reach.rs`
+/// holds this against a brute-force search (a 1 deg grid refined to 1e-10 rad) on every
+/// suite machine.
 pub fn disc_ranges(
     machine: &Machine,
     z_m: f64,
     theta_max_rad: f64,
 ) -> Result<Vec<DiscRange>, ModelError> {
+    use rayon::prelude::*;
     let limb_d = |psi: f64, theta: f64| -> Result<Vec<f64>, ModelError> {
         let pose = Pose {
             psi_rad: psi,
@@ -256,74 +267,122 @@ pub fn disc_ranges(
             .map(|l| l.actuated_m())
             .collect())
     };
-    let extreme = |psi: f64, theta: f64, limb: usize, d: f64| LimbExtreme {
-        d_m: d,
-        pose: Pose {
-            psi_rad: psi,
-            theta_rad: theta,
-            z_m,
-        },
-        limb: limb + 1,
-    };
     let n = machine.limbs.len();
-    let mut lo: Vec<LimbExtreme> = (0..n)
-        .map(|i| extreme(0.0, 0.0, i, f64::INFINITY))
-        .collect();
-    let mut hi: Vec<LimbExtreme> = (0..n)
-        .map(|i| extreme(0.0, 0.0, i, f64::NEG_INFINITY))
-        .collect();
-    const THETA_STEPS: usize = 40;
-    for it in 0..=THETA_STEPS {
-        let theta = theta_max_rad * it as f64 / THETA_STEPS as f64;
-        for ip in 0..360 {
-            let psi = (ip as f64).to_radians();
-            for (limb, d) in limb_d(psi, theta)?.into_iter().enumerate() {
-                if d < lo[limb].d_m {
-                    lo[limb] = extreme(psi, theta, limb, d);
-                }
-                if d > hi[limb].d_m {
-                    hi[limb] = extreme(psi, theta, limb, d);
-                }
-            }
-            if theta == 0.0 {
-                break;
-            }
-        }
-    }
-    // Refine by a compass search in (psi, theta), theta kept in [0, theta_max]: the coordinate
-    // is smooth, so the grid's best point is within a step of the extreme. `sign` = 1
-    // maximises.
-    let refine = |start: LimbExtreme, sign: f64| -> Result<LimbExtreme, ModelError> {
-        let mut best = start;
-        let mut step = 1f64.to_radians();
-        while step > 1e-10 {
-            let mut moved = false;
-            for (dpsi, dtheta) in [(step, 0.0), (-step, 0.0), (0.0, step), (0.0, -step)] {
-                let psi = best.pose.psi_rad + dpsi;
-                let theta = (best.pose.theta_rad + dtheta).clamp(0.0, theta_max_rad);
-                let d = limb_d(psi, theta)?[best.limb - 1];
-                if sign * (d - best.d_m) > 0.0 {
-                    best.d_m = d;
-                    best.pose.psi_rad = psi;
-                    best.pose.theta_rad = theta;
-                    moved = true;
-                }
-            }
-            if !moved {
-                step /= 2.0;
-            }
-        }
-        Ok(best)
-    };
-    (0..n)
-        .map(|i| {
-            Ok(DiscRange {
-                min: refine(lo[i], -1.0)?,
-                max: refine(hi[i], 1.0)?,
+    let psi_step = 2.0 * std::f64::consts::PI / DISC_PSI_STEPS as f64;
+    // Grid point 0 is the centre; ring r (1..=THETA_STEPS) point k is 1 + (r - 1) PSI + k.
+    let grid: Vec<(f64, f64)> = std::iter::once((0.0, 0.0))
+        .chain((1..=DISC_THETA_STEPS).flat_map(|r| {
+            (0..DISC_PSI_STEPS).map(move |k| {
+                (
+                    k as f64 * psi_step,
+                    theta_max_rad * r as f64 / DISC_THETA_STEPS as f64,
+                )
             })
+        }))
+        .collect();
+    let values: Vec<Vec<f64>> = grid
+        .par_iter()
+        .map(|&(psi, theta)| limb_d(psi, theta))
+        .collect::<Result<_, _>>()?;
+    let index = |r: usize, k: usize| 1 + (r - 1) * DISC_PSI_STEPS + k % DISC_PSI_STEPS;
+    let neighbours = |g: usize| -> Vec<usize> {
+        if g == 0 {
+            return (0..DISC_PSI_STEPS).map(|k| index(1, k)).collect();
+        }
+        let (r, k) = (1 + (g - 1) / DISC_PSI_STEPS, (g - 1) % DISC_PSI_STEPS);
+        let mut v = vec![
+            index(r, k + 1),
+            index(r, k + DISC_PSI_STEPS - 1),
+            if r == 1 { 0 } else { index(r - 1, k) },
+        ];
+        if r < DISC_THETA_STEPS {
+            v.push(index(r + 1, k));
+        }
+        v
+    };
+    // Per (limb, sense): the grid's local extremes, best first. `sign` = 1 maximises.
+    let jobs: Vec<(usize, f64, usize)> = (0..n)
+        .flat_map(|limb| [(limb, -1.0), (limb, 1.0)])
+        .flat_map(|(limb, sign)| {
+            let mut local: Vec<usize> = (0..grid.len())
+                .filter(|&g| {
+                    neighbours(g)
+                        .iter()
+                        .all(|&h| sign * values[g][limb] >= sign * values[h][limb])
+                })
+                .collect();
+            local.sort_by(|&a, &b| (sign * values[b][limb]).total_cmp(&(sign * values[a][limb])));
+            local.truncate(DISC_CANDIDATES);
+            local.into_iter().map(move |g| (limb, sign, g))
         })
-        .collect()
+        .collect();
+    let refine =
+        |&(limb, sign, g): &(usize, f64, usize)| -> Result<(usize, f64, LimbExtreme), ModelError> {
+            let (mut psi, mut theta) = grid[g];
+            let mut d = values[g][limb];
+            let mut step = psi_step / 2.0;
+            while step > DISC_STEP_RAD {
+                let mut moved = false;
+                for (dpsi, dtheta) in [(step, 0.0), (-step, 0.0), (0.0, step), (0.0, -step)] {
+                    let p = psi + dpsi;
+                    let t = (theta + dtheta).clamp(0.0, theta_max_rad);
+                    let v = limb_d(p, t)?[limb];
+                    if sign * (v - d) > 0.0 {
+                        (psi, theta, d) = (p, t, v);
+                        moved = true;
+                    }
+                }
+                if !moved {
+                    step /= 2.0;
+                }
+            }
+            let extreme = LimbExtreme {
+                d_m: d,
+                pose: Pose {
+                    psi_rad: psi.rem_euclid(2.0 * std::f64::consts::PI),
+                    theta_rad: theta,
+                    z_m,
+                },
+                limb: limb + 1,
+            };
+            Ok((limb, sign, extreme))
+        };
+    let refined: Vec<(usize, f64, LimbExtreme)> =
+        jobs.par_iter().map(refine).collect::<Result<_, _>>()?;
+    let best = |limb: usize, sign: f64| {
+        refined
+            .iter()
+            .filter(|r| r.0 == limb && r.1 == sign)
+            .map(|r| r.2)
+            .max_by(|a, b| (sign * a.d_m).total_cmp(&(sign * b.d_m)))
+            .expect("every limb has a grid extreme in each sense: the grid's best point")
+    };
+    Ok((0..n)
+        .map(|i| DiscRange {
+            min: best(i, -1.0),
+            max: best(i, 1.0),
+        })
+        .collect())
 }
+
+/// [`disc_ranges`]' grid in psi: 72 steps of 5 deg. Fine enough that a limb's coordinate,
+/// near sinusoidal in psi on a ring, has one grid local extreme a true one (its lobes are
+/// 180 deg wide); the suite machines' extremes are found from it to 1e-12 m of the brute
+/// force (`model/tests/reach.rs`).
+pub const DISC_PSI_STEPS: usize = 72;
+
+/// [`disc_ranges`]' grid in theta: 8 rings out to theta_max (and the centre).
+pub const DISC_THETA_STEPS: usize = 8;
+
+/// [`disc_ranges`] refines this many grid local extremes a limb and sense: 3, for machines
+/// whose coordinate has more than one extreme of nearly equal value over the disc.
+pub const DISC_CANDIDATES: usize = 3;
+
+/// [`disc_ranges`]' last compass step, rad: 1e-8. The coordinate is flat to second order at
+/// an interior extreme (an error of 1e-8 rad costs about 1e-16 m at a metre's curvature) and
+/// an extreme on the rim has theta at the clamp exactly; far below the stroke check's
+/// tolerance [`STROKE_TOLERANCE_M`] either way.
+pub const DISC_STEP_RAD: f64 = 1e-8;
 
 /// The allowed interval of an actuated coordinate, m.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -42,6 +42,10 @@ impl LimbSet {
     pub fn one(i: usize) -> Self {
         Self(1 << i)
     }
+    /// The first `n` limbs (every limb of an `n`-limb machine; `n` at most 64).
+    pub fn first_n(n: usize) -> Self {
+        Self(if n >= 64 { u64::MAX } else { (1 << n) - 1 })
+    }
     /// Whether limb `i` is in the set.
     pub fn contains(self, i: usize) -> bool {
         self.0 >> i & 1 == 1
@@ -117,7 +121,9 @@ pub enum LimbScalar {
     },
     /// A joint's own lumped mass, kg.
     JointMass(JointRef),
-    /// A named station mass, by index, kg.
+    /// A named station mass, kg, by the index of its name among every station mass name of
+    /// the machine, sorted ([`station_mass_names`]), so that one index means one name in every
+    /// limb: a limb that adds a mass of its own does not shift the shared ones.
     StationMass(u8),
     /// A rail limb's carriage mass, kg.
     CarriageMass,
@@ -216,8 +222,62 @@ fn spring_set_mut(limb: &mut Limb, joint: JointRef, rotational: bool) -> Option<
     }
 }
 
-/// The slot of `scalar` in `limb`, if the limb has it.
-fn limb_slot(limb: &mut Limb, scalar: LimbScalar) -> Option<&mut f64> {
+/// Every damper given as a ratio at a frequency replaced by its values per axis at today's
+/// stiffness ([`joints::component_dampers`]): what a study that varies stiffness at fixed
+/// dampers starts from (a ratio's dampers would follow the stiffness).
+pub fn hold_dampers(machine: &mut covalid_machine::Machine) {
+    for limb in &mut machine.limbs {
+        let mut sets: Vec<&mut SpringSet> = Vec::new();
+        match &mut limb.base {
+            BaseSide::Through { joint, .. } => {
+                sets.extend([&mut joint.translational, &mut joint.rotational]);
+            }
+            BaseSide::Rail { rail, joint, .. } => sets.extend([
+                &mut rail.translational,
+                &mut rail.rotational,
+                &mut joint.translational,
+                &mut joint.rotational,
+            ]),
+        }
+        sets.extend([
+            &mut limb.platform_joint.translational,
+            &mut limb.platform_joint.rotational,
+        ]);
+        for set in sets {
+            for c in &mut set.components {
+                c.damping = covalid_machine::Dampers::PerAxis(joints::component_dampers(c));
+            }
+        }
+    }
+}
+
+/// Every station mass name of the machine's limbs, sorted, each once: what
+/// [`LimbScalar::StationMass`] indexes.
+pub fn station_mass_names(machine: &covalid_machine::Machine) -> Vec<String> {
+    let mut names: Vec<String> = machine
+        .limbs
+        .iter()
+        .flat_map(|l| l.masses.iter().map(|m| m.name.clone()))
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    names
+}
+
+/// The station mass of `limb` that [`LimbScalar::StationMass`]`(k)` names, given the machine's
+/// [`station_mass_names`].
+fn station_mass<'a>(
+    limb: &'a Limb,
+    names: &[String],
+    k: u8,
+) -> Option<&'a covalid_machine::StationMass> {
+    let name = names.get(k as usize)?;
+    limb.masses.iter().find(|m| &m.name == name)
+}
+
+/// The slot of `scalar` in `limb`, if the limb has it; `names`: the machine's
+/// [`station_mass_names`].
+fn limb_slot<'a>(limb: &'a mut Limb, scalar: LimbScalar, names: &[String]) -> Option<&'a mut f64> {
     match scalar {
         LimbScalar::Angle => Some(&mut limb.angle_rad),
         LimbScalar::Length => Some(&mut limb.body.length_m),
@@ -252,7 +312,13 @@ fn limb_slot(limb: &mut Limb, scalar: LimbScalar) -> Option<&mut f64> {
             JointRef::Platform => Some(&mut limb.platform_joint.mass_kg),
             JointRef::Rail => None,
         },
-        LimbScalar::StationMass(k) => limb.masses.get_mut(k as usize).map(|m| &mut m.mass_kg),
+        LimbScalar::StationMass(k) => {
+            let name = names.get(k as usize)?;
+            limb.masses
+                .iter_mut()
+                .find(|m| &m.name == name)
+                .map(|m| &mut m.mass_kg)
+        }
         LimbScalar::CarriageMass => match &mut limb.base {
             BaseSide::Rail { carriage, .. } => Some(&mut carriage.mass_kg),
             BaseSide::Through { .. } => None,
@@ -268,6 +334,7 @@ impl Parameter {
     /// Every scalar of `params`' machine, each limb's on its own (`LimbSet::one`), in a stable
     /// order: the platform's, then limb by limb.
     pub fn all(params: &Params) -> Vec<Parameter> {
+        let names = station_mass_names(&params.machine);
         let mut v: Vec<Parameter> = std::iter::once(PlatformScalar::Mass)
             .chain((0..3).map(PlatformScalar::CentreOfMass))
             .chain((0..3).map(PlatformScalar::Inertia))
@@ -299,7 +366,13 @@ impl Parameter {
                 }
                 scalars.push(LimbScalar::JointMass(joint));
             }
-            scalars.extend((0..limb.masses.len() as u8).map(LimbScalar::StationMass));
+            scalars.extend(
+                names
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, n)| limb.masses.iter().any(|m| &m.name == *n))
+                    .map(|(k, _)| LimbScalar::StationMass(k as u8)),
+            );
             scalars.push(LimbScalar::CarriageMass);
             scalars.extend((0..3).map(LimbScalar::CarriageInertia));
             let mut probe = params.clone();
@@ -325,8 +398,9 @@ impl Parameter {
                 })
             }
             Parameter::Limbs { limbs, scalar } => {
+                let names = station_mass_names(&p.machine);
                 let limb = p.machine.limbs.get_mut(limbs.first())?;
-                limb_slot(limb, scalar)
+                limb_slot(limb, scalar, &names)
             }
         }
     }
@@ -334,6 +408,7 @@ impl Parameter {
     /// Whether `params`' machine has this parameter (every limb of the set has the scalar).
     pub fn exists(self, params: &Params) -> bool {
         let mut probe = params.clone();
+        let names = station_mass_names(&params.machine);
         match self {
             Parameter::Platform(_) => true,
             Parameter::Limbs { limbs, scalar } => limbs.iter().all(|i| {
@@ -341,7 +416,7 @@ impl Parameter {
                     .machine
                     .limbs
                     .get_mut(i)
-                    .is_some_and(|l| limb_slot(l, scalar).is_some())
+                    .is_some_and(|l| limb_slot(l, scalar, &names).is_some())
             }),
         }
     }
@@ -374,9 +449,14 @@ impl Parameter {
             if let Some(limb) = params.machine.limbs.get_mut(i)
                 && let Some(set) = spring_set_mut(limb, joint, rotational)
                 && let Some(c) = set.components.get_mut(component as usize)
-                && let Some(d) = c.damping.get_mut(axis as usize)
             {
-                *d *= factor;
+                // A ratio's dampers follow their stiffness: hold them at their present values
+                // per axis, then scale the one asked for.
+                let mut dampers = joints::component_dampers(c);
+                if let Some(d) = dampers.get_mut(axis as usize) {
+                    *d *= factor;
+                }
+                c.damping = covalid_machine::Dampers::PerAxis(dampers);
             }
         }
     }
@@ -390,9 +470,10 @@ impl Parameter {
                 }
             }
             Parameter::Limbs { limbs, scalar } => {
+                let names = station_mass_names(&params.machine);
                 for i in limbs.iter() {
                     if let Some(limb) = params.machine.limbs.get_mut(i)
-                        && let Some(slot) = limb_slot(limb, scalar)
+                        && let Some(slot) = limb_slot(limb, scalar, &names)
                     {
                         *slot = value;
                     }
@@ -489,11 +570,11 @@ pub fn degenerate_modes(solution: &ModalSolution) -> Vec<bool> {
 
 /// The lumped-mass node of a mass parameter in limb `limb`'s own numbering, and its DOF
 /// offset (0: translations, 3: rotations).
-fn mass_node(limb: &Limb, mesh: &LimbMesh, scalar: LimbScalar) -> Option<usize> {
+fn mass_node(limb: &Limb, mesh: &LimbMesh, scalar: LimbScalar, names: &[String]) -> Option<usize> {
     Some(match scalar {
         LimbScalar::JointMass(JointRef::Platform) => LimbMesh::A,
         LimbScalar::JointMass(JointRef::Base) => mesh.b(),
-        LimbScalar::StationMass(k) => match limb.masses.get(k as usize)?.station {
+        LimbScalar::StationMass(k) => match station_mass(limb, names, k)?.station {
             covalid_machine::Station::Front => LimbMesh::A,
             covalid_machine::Station::BaseJoint => mesh.b(),
             covalid_machine::Station::Rear => mesh.c(),
@@ -510,6 +591,7 @@ fn exact_derivatives(
     parameter: Parameter,
 ) -> (BlockSum, BlockSum) {
     let (mut dk, mut dm) = (BlockSum::default(), BlockSum::default());
+    let names = station_mass_names(&params.machine);
     let dofs = &nominal.dofs;
     let range = |first: usize, n: usize| (first..first + n).collect::<Vec<usize>>();
     match parameter {
@@ -641,7 +723,7 @@ fn exact_derivatives(
                         dm.push(range(first + 6 * node + 3, 3), &(e * e.transpose()));
                     }
                     _ => {
-                        if let Some(node) = mass_node(limb, mesh, scalar) {
+                        if let Some(node) = mass_node(limb, mesh, scalar, &names) {
                             dm.push(range(first + 6 * node, 3), &Matrix3::<f64>::identity());
                         }
                     }
@@ -1197,7 +1279,8 @@ mod tests {
                 .iter_mut()
                 .enumerate()
             {
-                comp.damping = [1.0 + i as f64, 10.0 + c as f64, 100.0];
+                comp.damping =
+                    covalid_machine::Dampers::PerAxis([1.0 + i as f64, 10.0 + c as f64, 100.0]);
             }
         }
         let spring = Parameter::Limbs {
@@ -1225,8 +1308,8 @@ mod tests {
                         1.0
                     };
                     assert_eq!(
-                        ca.damping[axis],
-                        cb.damping[axis] * factor,
+                        joints::component_dampers(ca)[axis],
+                        joints::component_dampers(cb)[axis] * factor,
                         "{i} {c} {axis}"
                     );
                 }

@@ -16,8 +16,6 @@
 //! parasitic offset, a wrong frame, a changed mass or spring moves these frequencies by 1e-6
 //! or more).
 
-mod common;
-
 use covalid_model::{ModalParams, analyze, params::pose_deg_mm};
 
 const REFERENCE: &str = include_str!("reference_values/a3_closed_form_model.txt");
@@ -34,7 +32,7 @@ fn the_generic_model_gives_the_closed_form_models_frequencies() {
         assert_eq!(v.len(), 10, "{line}");
         let free = v[0] == 1.0;
         let pose = pose_deg_mm(v[1], v[2], v[3]);
-        let f = analyze(&common::a3(free), &pose, &ModalParams { modes: 6 })
+        let f = analyze(&crate::common::a3(free), &pose, &ModalParams { modes: 6 })
             .unwrap()
             .modes
             .frequencies_hz;

@@ -4,7 +4,7 @@
 //!
 //! The reference values live in `tests/reference_values/convergence.json`. They were produced
 //! by `generate_convergence_reference` below (ignored; run it deliberately with
-//! `cargo test -p covalid-model --test convergence -- --ignored generate_convergence_reference`),
+//! `cargo test -p covalid-model --test model convergence:: -- --ignored generate_convergence_reference`),
 //! which does NOT use the model's eigensolver: it takes the model's assembled K and M, solves
 //! with nalgebra (Cholesky of M, SymmetricEigen), refines each of the lowest modes by three
 //! steps of shift-and-invert iteration on the original pencil and takes the Rayleigh quotient

@@ -23,9 +23,7 @@
 // Mode loops index several parallel per-mode arrays at once; an index reads clearer.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
-
-use common::{
+use crate::common::{
     a3, a3_joint_points, a3_revolute_axis, params_of, rigid_motion, scale_mass, scale_stiffness,
     set_motor_mass, symmetric, three_prs,
 };

@@ -5,11 +5,11 @@
 //! - the A3 (3-RPS) against its spec's Eq. 3 (a3-model-spec.md §1): torsion sigma = 0 (the
 //!   third Euler angle phi = -psi), p_x = r_p (1 - cos theta) sin(2 psi) / 2,
 //!   p_y = r_p (1 - cos theta) cos(2 psi) / 2, the joint points, d_i and the limb frames;
-//! - the 3-PRS of `common::three_prs` against the same closed form (research note §2.2: its
+//! - the 3-PRS of `common::three_prs` against the same closed form (docs/machines.md, "3-PRS kinematics": its
 //!   constraint A_i . x_i = 0 is the A3's, so its parasitic motion depends on r_p alone) and
 //!   its carriage heights q_i = A_iz - sqrt(l^2 - (r_b - rho_i)^2);
 //! - the Exechon-like 2UPR-SPR of `common::exechon` against Zoppi, Zlatanov, Molfino (2010)
-//!   §4, Eqs. 6 to 11 (research note §1.3): its orientation R = Ry(alpha - pi/2) Rx(beta), the
+//!   §4, Eqs. 6 to 11 (docs/machines.md, "Exechon kinematics"): its orientation R = Ry(alpha - pi/2) Rx(beta), the
 //!   reference point in the plane pi_alpha of legs A and C, its one parasitic offset l =
 //!   -d_B sin(beta) cos(alpha) along the platform's j, and the three leg lengths q_A, q_B, q_C;
 //!
@@ -25,9 +25,7 @@
 //! few products of cosines (rounding 1e-16). A wrong parasitic motion, a swapped sign or a
 //! wrong branch shows at 1e-3 or more.
 
-mod common;
-
-use common::{
+use crate::common::{
     MM, PRS_LINK, a3_platform, a3_revolute_axis, beta, exechon, prs_carriage_height, three_prs,
 };
 use covalid_model::{
@@ -137,7 +135,7 @@ proptest! {
     }
 
     /// The 3-PRS's parasitic motion is the A3's (same r_p = 250 mm: its closure A_i . x_i = 0
-    /// is the A3's, research note §2.2), whatever its rail radius, link length or carriage;
+    /// is the A3's, docs/machines.md, "3-PRS kinematics"), whatever its rail radius, link length or carriage;
     /// its carriages sit at the closed-form heights, the link of length l from the carriage's
     /// R joint (on the rail: at radius r_b) to the S joint; the rail frame (machine-spec §4):
     /// z up the rail, x the R axis (tangential), y = z x x; the limb frame's x the R axis.
@@ -167,7 +165,7 @@ proptest! {
     }
 }
 
-/// Zoppi's quantities of an Exechon pose (research note §1.3), read off the model's solution:
+/// Zoppi's quantities of an Exechon pose (docs/machines.md, "Exechon kinematics"), read off the model's solution:
 /// the unit vectors i = k_A4 = (s_a, 0, c_a), j = k_B5 = (-s_b c_a, c_b, s_b s_a) and k = e_h
 /// are the platform's axes, h = p . e_h, l = p . j; then t1 = d_B s_a - p_B,
 /// t2 = d_B c_a c_b + h, t3 = d_B c_a - t2 c_b and (with l12 = h_L = 0)
@@ -184,7 +182,7 @@ struct Zoppi {
     l: (f64, f64),
     /// q_A, q_B, q_C of Eqs. 10, 11.
     q: [f64; 3],
-    /// The torsion in tilt-and-torsion angles, research note §1.4:
+    /// The torsion in tilt-and-torsion angles, docs/machines.md, "Exechon kinematics":
     /// sigma = atan2(-s_g s_b, c_g + c_b), gamma = alpha - pi/2.
     sigma: f64,
 }
@@ -215,12 +213,12 @@ fn zoppi(g: &PoseGeometry) -> Zoppi {
     }
 }
 
-/// The Exechon-like 2UPR-SPR against Zoppi et al.'s inverse kinematics (research note §1.3)
+/// The Exechon-like 2UPR-SPR against Zoppi et al.'s inverse kinematics (docs/machines.md, "Exechon kinematics")
 /// over its work space: psi every 15 deg, theta up to 30 deg (the legs of 1.25 m reach about
 /// that far at z = 775 mm), heights 700 to 850 mm. The solution's orientation is of the
 /// form Ry(alpha - pi/2) Rx(beta) (its i axis has no component along the common U axis j_b),
 /// the reference point lies in the plane of legs A and C, its offset along the platform's j is
-/// l = -d_B sin(beta) cos(alpha), its torsion is the note's, and the three leg lengths are
+/// l = -d_B sin(beta) cos(alpha), its torsion is the tilt-and-torsion one of docs/machines.md, and the three leg lengths are
 /// q_A, q_B, q_C of Eqs. 10 and 11; the redundant constraints close (residual below the
 /// tolerance, mobility 3). Tolerance 1e-12 (header); measured: printed.
 #[test]

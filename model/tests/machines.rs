@@ -15,9 +15,7 @@
 //! derivatives (tests/matrix_derivatives.rs), the 3-PRS's three-fold symmetry and scaling
 //! laws (tests/invariants.rs).
 
-mod common;
-
-use common::{exechon, params_of, rigid_motion, three_prs};
+use crate::common::{exechon, params_of, rigid_motion, three_prs};
 use covalid_model::{
     Assembly, Component, DofMap, ModalParams, ModelError, Params, Pose, analyze, assemble,
     assembly::{Contribution, MatrixKind},

@@ -27,9 +27,7 @@
 //! not zero (each parameter reaches K or M), and a parameter that is not linear is refused
 //! for the exact form.
 
-mod common;
-
-use common::{exechon, params_of, three_prs};
+use crate::common::{exechon, params_of, three_prs};
 use covalid_model::{
     ModelError, Params, Pose, assemble,
     params::pose_deg_mm,

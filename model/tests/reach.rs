@@ -9,9 +9,7 @@
 //! 1's, for all three. By the A3's three-fold symmetry the three ranges are the same up to the
 //! search's rounding, which the tests below assert (1e-12 m, as for the closed forms).
 
-mod common;
-
-use common::{MM, PRS_LINK, PRS_RB, PRS_RP, beta, params_of, three_prs};
+use crate::common::{MM, PRS_LINK, PRS_RB, PRS_RP, beta, params_of, three_prs};
 use covalid_model::{
     ModelError, Params, PoseGeometry, inverse_position,
     kinematics::{JointRole, mobility},
@@ -70,7 +68,7 @@ fn disc_range_is_at_the_rim_in_closed_form() {
     assert_eq!(ranges.len(), 3);
     for (i, r) in ranges.iter().enumerate() {
         assert_eq!((r.min.limb, r.max.limb), (i + 1, i + 1));
-        // The search converges to 1e-10 rad where d is flat to second order, so it lands on
+        // The search converges to 1e-8 rad where d is flat to second order, so it lands on
         // the extreme up to rounding of metre-scale values: 1e-12 m is a thousand ulps. (The
         // closure adds its own error, below 1e-14 m: see tests/kinematics.rs.)
         assert!(
@@ -88,7 +86,7 @@ fn disc_range_is_at_the_rim_in_closed_form() {
                 && (r.min.pose.theta_rad - theta).abs() < 1e-12
         );
         // Limb i's longest d at psi = 180 + 120 (i - 1) deg, its shortest at 120 (i - 1) deg
-        // (mod 360). These lie on the search's 1 deg grid, where it starts and stays
+        // (mod 360). These lie on the search's 5 deg grid, where it starts and stays
         // (measured: within 1e-14 deg). 1e-6 rad would still hold a search started off them:
         // d is flat to second order at its extreme, so the compass stops where a step changes d
         // by no more than rounding, |dpsi| ~ sqrt(eps d / d'') ~ 1e-7 rad.
@@ -451,7 +449,7 @@ fn limb_platform_distances_match_a_sampled_box() {
 }
 
 /// A machine that gives its limbs their strokes: the 3-PRS's rails carry [-175, 175] mm
-/// (research note §2.3), so the checker takes them as they are, whatever the stroke rule,
+/// (docs/machines.md, z3-3prs), so the checker takes them as they are, whatever the stroke rule,
 /// and checks each carriage's coordinate q_i (the rail's actuated coordinate, not d_i) against
 /// its rail's stroke. q_i in closed form (`common::prs_carriage_height`, note §2.2): over the
 /// work plane z = 775 mm, theta <= 40 deg, it spans -148.3 to +173.0 mm, inside the stroke; 25
@@ -489,7 +487,7 @@ fn rails_give_their_own_strokes() {
         let r = c.check(&g, None);
         let mut expected = Vec::new();
         for (i, l) in r.limbs.iter().enumerate() {
-            let q = common::prs_carriage_height(&g.limbs[i].a, i);
+            let q = crate::common::prs_carriage_height(&g.limbs[i].a, i);
             assert!(
                 (l.d_m - q).abs() < 1e-12,
                 "limb {}: q {} vs {q}",
@@ -557,11 +555,11 @@ fn joints_turned_past_their_range_are_flagged() {
     let range = 10f64.to_radians();
     for limb in &mut p.machine.limbs {
         limb.platform_joint.range_rad = Some(range);
-        common::base_joint_mut(limb).range_rad = Some(range);
+        crate::common::base_joint_mut(limb).range_rad = Some(range);
     }
     let c = ReachChecker::new(&p, &Workspace::prototype(), &ReachRules::prototype()).unwrap();
     let axis = |pose| -> Vec<Vector3<f64>> {
-        common::a3_joint_points(0.250, 0.314, &pose)
+        crate::common::a3_joint_points(0.250, 0.314, &pose)
             .iter()
             .map(|(b, a)| (a - b).normalize())
             .collect()
@@ -571,7 +569,7 @@ fn joints_turned_past_their_range_are_flagged() {
     for (psi, theta, z) in [(0.0, 0.0, 775.0), (0.0, 40.0, 775.0), (130.0, 30.0, 700.0)] {
         let pose = pose_deg_mm(psi, theta, z);
         let g = inverse_position(&p.machine, &pose).unwrap();
-        let (rotation, _) = common::a3_platform(0.250, &pose);
+        let (rotation, _) = crate::common::a3_platform(0.250, &pose);
         let s = axis(pose);
         let mut expected = Vec::new();
         for i in 0..3 {

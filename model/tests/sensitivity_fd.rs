@@ -12,9 +12,7 @@
 // Mode loops index several parallel per-mode arrays at once; an index reads clearer.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
-
-use common::a3;
+use crate::common::a3;
 use covalid_model::{
     ModalParams, Params, Pose, analyze,
     params::pose_deg_mm,
@@ -265,7 +263,7 @@ fn a_shared_parameter_is_the_sum_of_the_per_limb_ones() {
 #[test]
 fn three_prs_sensitivities_match_central_differences() {
     let pose = pose_deg_mm(30.0, 25.0, 775.0);
-    let p = common::params_of(common::three_prs());
+    let p = crate::common::params_of(crate::common::three_prs());
     let a = analyze(&p, &pose, &ModalParams { modes: MODES }).unwrap();
     assert_eq!(degenerate_modes(&a.modes), vec![false; MODES]);
     let list: Vec<Parameter> = parameters(&p)

@@ -4,9 +4,7 @@
 //! node more per limb inside its band, and the Exechon-like 2UPR-SPR, whose platform R joints
 //! couple rotations as well as translations of node A_i to the platform).
 
-mod common;
-
-use common::{a3, exechon, params_of, set_motor_mass, three_prs};
+use crate::common::{a3, exechon, params_of, set_motor_mass, three_prs};
 use covalid_model::{
     BeamTheory, DofMap, ModalParams, Params, Pose, assemble,
     machine::Section,

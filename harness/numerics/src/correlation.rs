@@ -203,6 +203,66 @@ pub fn pair(
     }
 }
 
+/// Pair modes by frequency alone, keeping their order: each mode of `a` takes at most one mode
+/// of `b` (only those with `available[j]`), within `window` relative (|f_b / f_a - 1| <=
+/// window), with no two pairs crossing (a lower mode of `a` never takes a higher mode of `b`
+/// than a higher mode of `a` does), as many pairs as the window allows and, among those, the
+/// least sum of squared log ratios ln(f_b / f_a)^2. Where shapes cannot tell modes apart
+/// their order is what frequency knows: a sum of |ln(f_b / f_a)| instead ties whenever the
+/// modes of `a` lie on one side of their partners (every crossing assignment then sums to the
+/// same) and lets an assignment cross; the squared cost is strictly convex, so a crossing
+/// always costs more, and the order is kept by construction besides. Dynamic programming over
+/// the two lists sorted by frequency, O(|a| |b|). Returns each mode of `a`'s partner.
+pub fn pair_in_order(
+    freqs_a_hz: &[f64],
+    freqs_b_hz: &[f64],
+    window: f64,
+    available: &[bool],
+) -> Vec<Option<usize>> {
+    let mut a: Vec<usize> = (0..freqs_a_hz.len()).collect();
+    a.sort_by(|&x, &y| freqs_a_hz[x].total_cmp(&freqs_a_hz[y]));
+    let mut b: Vec<usize> = (0..freqs_b_hz.len())
+        .filter(|&j| available.get(j).copied().unwrap_or(false))
+        .collect();
+    b.sort_by(|&x, &y| freqs_b_hz[x].total_cmp(&freqs_b_hz[y]));
+    let (n, m) = (a.len(), b.len());
+    // best[i][j]: (pairs, cost) over the first i of a and the first j of b; more pairs first,
+    // then the smaller cost.
+    let better = |x: (usize, f64), y: (usize, f64)| x.0 > y.0 || (x.0 == y.0 && x.1 < y.1);
+    let mut best = vec![vec![(0usize, 0.0f64); m + 1]; n + 1];
+    for i in 1..=n {
+        for j in 1..=m {
+            let mut cell = best[i - 1][j];
+            if better(best[i][j - 1], cell) {
+                cell = best[i][j - 1];
+            }
+            let (fa, fb) = (freqs_a_hz[a[i - 1]], freqs_b_hz[b[j - 1]]);
+            if (fb / fa - 1.0).abs() <= window {
+                let d = (fb / fa).ln();
+                let take = (best[i - 1][j - 1].0 + 1, best[i - 1][j - 1].1 + d * d);
+                if better(take, cell) {
+                    cell = take;
+                }
+            }
+            best[i][j] = cell;
+        }
+    }
+    let mut partner = vec![None; freqs_a_hz.len()];
+    let (mut i, mut j) = (n, m);
+    while i > 0 && j > 0 {
+        if best[i][j] == best[i - 1][j] {
+            i -= 1;
+        } else if best[i][j] == best[i][j - 1] {
+            j -= 1;
+        } else {
+            partner[a[i - 1]] = Some(b[j - 1]);
+            i -= 1;
+            j -= 1;
+        }
+    }
+    partner
+}
+
 /// COMAC per coordinate (row) of paired shapes: `a` and `b` hold the pairs as matching
 /// columns. Each `b` column is first scaled onto its `a` partner by the modal scale factor
 /// (a^T b / b^T b), so that sign and size agree; then COMAC_r = max(0, sum_j a_rj b_rj)^2 /
@@ -238,6 +298,44 @@ pub fn comac(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
+    /// Frequency pairing keeps the order where every measured mode lies on one side of its
+    /// partner (the case a sum of |ln| ratios ties on and may cross: issue 22), takes as many
+    /// pairs as the window allows, skips unavailable modes, and picks the nearer of two
+    /// candidates.
+    #[test]
+    fn frequency_pairing_keeps_the_order_and_the_most_pairs() {
+        let all = [true; 6];
+        // Every measured mode 5 % below its partner: the in-order assignment, not a crossing.
+        let fe = [63.0, 63.01, 85.0, 95.0, 150.0, 205.0];
+        let meas: Vec<f64> = fe.iter().map(|f| f / 1.05).collect();
+        assert_eq!(
+            pair_in_order(&meas, &fe, 0.25, &all),
+            (0..6).map(Some).collect::<Vec<_>>()
+        );
+        // Reversed input order: the pairs follow the frequencies, not the list order.
+        let rev: Vec<f64> = meas.iter().rev().copied().collect();
+        assert_eq!(
+            pair_in_order(&rev, &fe, 0.25, &all),
+            (0..6).rev().map(Some).collect::<Vec<_>>()
+        );
+        // A mode outside every window is left alone; the others still pair.
+        assert_eq!(
+            pair_in_order(&[10.0, 85.5], &fe, 0.1, &all),
+            vec![None, Some(2)]
+        );
+        // An unavailable mode is never taken: the nearest available one is.
+        let mut some = all;
+        some[2] = false;
+        assert_eq!(pair_in_order(&[85.5], &fe, 0.25, &some), vec![Some(3)]);
+        // Of two candidates, the nearer in log ratio.
+        assert_eq!(pair_in_order(&[90.5], &fe, 0.25, &all), vec![Some(3)]);
+        // More measured modes than partners: the best in-order subset.
+        assert_eq!(
+            pair_in_order(&[62.0, 63.005, 64.0], &[63.0], 0.25, &[true]),
+            vec![None, Some(0), None]
+        );
+    }
+
     use super::*;
 
     /// Two modes that swap order between the lists pair by shape, not by position.

@@ -130,15 +130,29 @@ pub struct ModePair {
     /// largest MAC with any shape of the cluster: within it, an eigensolver's basis is
     /// arbitrary).
     pub mac: Option<f64>,
+    /// Paired by its measured shape (MAC); otherwise, its shape not measured, by frequency.
+    pub by_shape: bool,
     /// FE modes (0-based) frequency alone cannot tell from the partner: within the ambiguity
     /// of it (reported when the pairing is by frequency).
     pub ambiguous_with: Vec<usize>,
     /// The partner's degenerate cluster, 0-based FE modes (empty for a simple mode; see
-    /// [`covalid_model::sensitivity::degenerate_clusters`]).
+    /// [`covalid_model::sensitivity::degenerate_clusters`]); for a mode paired by frequency,
+    /// also the FE modes closer to the partner than [`RESOLVED_SIGMAS`] of its standard
+    /// deviation, which its frequency cannot tell apart.
     pub fe_cluster: Vec<usize>,
     /// Why there is no partner.
     pub unpaired: Option<Unpaired>,
 }
+
+/// A pose's measured shapes (None for a mode measured without one) and the FE shapes at the
+/// sensors (sensors x FE modes).
+pub type MeasuredShapes<'a> = (&'a [Option<DVector<f64>>], &'a DMatrix<f64>);
+
+/// FE modes closer than this many of a measured frequency's standard deviations form one
+/// cluster for a mode paired by frequency alone: 3. Two modes that far apart, each measured with
+/// that spread, come out in the wrong order 1.7 % of the time (their difference has the spread
+/// sqrt(2) sigma: Phi(-3 / sqrt 2)); nearer, the measured order is mostly noise.
+pub const RESOLVED_SIGMAS: f64 = 3.0;
 
 /// The correlation at one pose.
 #[derive(Debug, Clone)]
@@ -147,7 +161,8 @@ pub struct PoseCorrelation {
     pub pose: PoseSpec,
     /// The FE modes considered, Hz.
     pub fe_hz: Vec<f64>,
-    /// Whether the pairing was by shape (MAC) or by frequency.
+    /// Whether every measured mode was paired by shape (MAC); each pair says how it was
+    /// ([`ModePair::by_shape`]).
     pub by_shape: bool,
     /// One entry per measured mode, in its order.
     pub pairs: Vec<ModePair>,
@@ -187,18 +202,23 @@ pub fn subspace_mac(y: &DVector<f64>, c: &[DVector<f64>]) -> f64 {
         .map_or(0.0, |v| v * v)
 }
 
-/// Pair the measured modes at `pose` with the modes of `fe` (frequencies `fe_hz`), using the
-/// shapes when `shapes` (measured, sensors x measured modes) and `at_sensors` (FE, sensors x
-/// FE modes) are given.
+/// Pair the measured modes at `pose` with the modes of `fe` (frequencies `fe_hz`), each mode
+/// by what was measured of it: `shapes`, when sensors were given, holds each measured mode's
+/// shape at the sensors (`None` for a mode measured without one) and the FE modes' shapes
+/// there (sensors x FE modes).
 ///
-/// By shape, a pair needs a MAC of at least `settings.min_mac`, and an FE mode of a degenerate
-/// cluster counts with the cluster's span (see [`ModePair::mac`]); by frequency, the closest
-/// within the window. Kuhn-Munkres gives each FE mode to one measured mode at most. Every
-/// measured mode without a partner carries the reason ([`Unpaired`]).
+/// The modes with a shape pair first, by MAC: Kuhn-Munkres within the window, each pair at
+/// least `settings.min_mac`, an FE mode of a degenerate cluster counting with the cluster's
+/// span (see [`ModePair::mac`]). The modes without one then pair by frequency with the FE
+/// modes left, measured pairs with FE pairs first, keeping their order and minimising the
+/// squared log ratios ([`pair_by_frequency`], [`correlation::pair_in_order`]). Each FE mode goes to one measured mode at most. Every
+/// measured mode without a partner carries the reason ([`Unpaired`]); a mode whose shape was
+/// measured is never paired by frequency instead, however its MAC falls. The MAC matrix
+/// returned has a row per measured mode, NaN where that mode has no shape.
 pub fn pair_modes(
     measured: &[MeasuredMode],
     fe_hz: &[f64],
-    shapes: Option<(&DMatrix<f64>, &DMatrix<f64>)>,
+    shapes: Option<MeasuredShapes>,
     settings: &PairingSettings,
 ) -> (Vec<ModePair>, Option<DMatrix<f64>>) {
     let meas_hz: Vec<f64> = measured.iter().map(|m| m.frequency_hz).collect();
@@ -211,44 +231,70 @@ pub fn pair_modes(
             .unwrap_or(j..j + 1)
     };
     let within = |i: usize, j: usize| (fe_hz[j] / meas_hz[i] - 1.0).abs() <= settings.window;
-    // The weights pairing maximises, and (by shape) the MAC each pair is judged by.
-    let (weights, mac, judged) = match shapes {
+    let has_shape = |i: usize| shapes.is_some_and(|(m, _)| m.get(i).is_some_and(Option::is_some));
+    // The MAC of each measured shape with each FE mode, and (a degenerate cluster's members
+    // carrying the MAC with the cluster's span) what a pair is judged by; NaN rows for the
+    // modes without a shape.
+    let (mac, judged) = match shapes {
         Some((measured_shapes, fe_shapes)) => {
-            let mac = correlation::mac_matrix(None, measured_shapes, fe_shapes);
-            // A degenerate cluster's members all carry the MAC with the cluster's span.
-            let judged = DMatrix::from_fn(meas_hz.len(), fe_hz.len(), |i, j| {
-                let c = cluster_of(j);
-                if c.len() == 1 {
-                    mac[(i, j)]
-                } else {
-                    let y = measured_shapes.column(i).into_owned();
-                    let cols: Vec<DVector<f64>> =
-                        c.map(|k| fe_shapes.column(k).into_owned()).collect();
-                    subspace_mac(&y, &cols)
+            let mut mac = DMatrix::from_element(meas_hz.len(), fe_hz.len(), f64::NAN);
+            let mut judged = mac.clone();
+            for (i, y) in measured_shapes.iter().enumerate().take(meas_hz.len()) {
+                let Some(y) = y else { continue };
+                for j in 0..fe_hz.len() {
+                    let phi = fe_shapes.column(j).into_owned();
+                    mac[(i, j)] = correlation::mac(None, y, &phi);
+                    let c = cluster_of(j);
+                    judged[(i, j)] = if c.len() == 1 {
+                        mac[(i, j)]
+                    } else {
+                        let cols: Vec<DVector<f64>> =
+                            c.map(|k| fe_shapes.column(k).into_owned()).collect();
+                        subspace_mac(y, &cols)
+                    };
                 }
-            });
-            // Pairs below the least MAC get no weight: they never take a partner another
-            // measured mode could use (they are refused after the assignment anyway).
-            let weights = judged.map(|v| if v >= settings.min_mac { v } else { 0.0 });
-            (weights, Some(mac), Some(judged))
-        }
-        None => {
-            // By frequency: the closeness |ln(f_fe / f_meas)| turned into a weight that
-            // Kuhn-Munkres maximises.
-            let closeness = DMatrix::from_fn(meas_hz.len(), fe_hz.len(), |i, j| {
-                (1.0 - (fe_hz[j] / meas_hz[i]).ln().abs()).max(0.0)
-            });
-            (closeness, None, None)
-        }
-    };
-    // No cluster handling among the measured modes: they are told apart by their shapes or
-    // their frequencies, the FE clusters were handled above.
-    let mut partner = correlation::pair(&weights, &meas_hz, fe_hz, settings.window, 0.0).partner;
-    if let Some(judged) = &judged {
-        for (i, p) in partner.iter_mut().enumerate() {
-            if p.is_some_and(|j| judged[(i, j)] < settings.min_mac) {
-                *p = None;
             }
+            (Some(mac), Some(judged))
+        }
+        None => (None, None),
+    };
+    let mut partner: Vec<Option<usize>> = vec![None; meas_hz.len()];
+    // By shape: Kuhn-Munkres on the modes with a shape. Pairs below the least MAC get no
+    // weight: they never take a partner another measured mode could use (they are refused
+    // after the assignment anyway).
+    let with_shape: Vec<usize> = (0..meas_hz.len()).filter(|&i| has_shape(i)).collect();
+    if let Some(judged) = &judged
+        && !with_shape.is_empty()
+    {
+        let weights = DMatrix::from_fn(with_shape.len(), fe_hz.len(), |r, j| {
+            let v = judged[(with_shape[r], j)];
+            if v >= settings.min_mac { v } else { 0.0 }
+        });
+        let hz: Vec<f64> = with_shape.iter().map(|&i| meas_hz[i]).collect();
+        // No cluster handling among the measured modes: they are told apart by their shapes,
+        // the FE clusters were handled above.
+        let by_shape = correlation::pair(&weights, &hz, fe_hz, settings.window, 0.0).partner;
+        for (r, p) in by_shape.into_iter().enumerate() {
+            let i = with_shape[r];
+            partner[i] = p.filter(|&j| judged[(i, j)] >= settings.min_mac);
+        }
+    }
+    // By frequency: the modes without a shape, with the FE modes the shapes left.
+    let without: Vec<usize> = (0..meas_hz.len()).filter(|&i| !has_shape(i)).collect();
+    if !without.is_empty() {
+        let mut available = vec![true; fe_hz.len()];
+        for j in partner.iter().flatten() {
+            available[*j] = false;
+        }
+        let sigma = without
+            .iter()
+            .map(|&i| measured[i].std_hz)
+            .fold(0.0, f64::max);
+        for (r, p) in pair_by_frequency(&without, &meas_hz, fe_hz, &available, sigma, settings)
+            .into_iter()
+            .enumerate()
+        {
+            partner[without[r]] = p;
         }
     }
     let reason = |i: usize, partner: &[Option<usize>]| -> Unpaired {
@@ -258,11 +304,11 @@ pub fn pair_modes(
         });
         let candidates: Vec<usize> = (0..fe_hz.len()).filter(|&j| within(i, j)).collect();
         let best = match &judged {
-            Some(judged) => candidates
+            Some(judged) if has_shape(i) => candidates
                 .iter()
                 .copied()
                 .max_by(|&a, &b| judged[(i, a)].total_cmp(&judged[(i, b)])),
-            None => candidates.first().copied().and(nearest),
+            _ => candidates.first().copied().and(nearest),
         };
         match best {
             None => {
@@ -273,11 +319,13 @@ pub fn pair_modes(
                 }
             }
             Some(best) => match &judged {
-                Some(judged) if judged[(i, best)] < settings.min_mac => Unpaired::BelowMinMac {
-                    best,
-                    mac: judged[(i, best)],
-                    min_mac: settings.min_mac,
-                },
+                Some(judged) if has_shape(i) && judged[(i, best)] < settings.min_mac => {
+                    Unpaired::BelowMinMac {
+                        best,
+                        mac: judged[(i, best)],
+                        min_mac: settings.min_mac,
+                    }
+                }
                 _ => {
                     // Within a cluster, any member stands for the cluster.
                     let c = cluster_of(best);
@@ -297,13 +345,31 @@ pub fn pair_modes(
             let fe_mode = partner[i];
             let fe = fe_mode.map(|j| fe_hz[j]);
             let ambiguous_with = match fe_mode {
-                Some(j) if mac.is_none() => (0..fe_hz.len())
+                Some(j) if !has_shape(i) => (0..fe_hz.len())
                     .filter(|&k| k != j && (fe_hz[k] / fe_hz[j] - 1.0).abs() <= settings.ambiguity)
                     .collect(),
                 _ => Vec::new(),
             };
+            // By frequency alone, FE neighbours closer than RESOLVED_SIGMAS of the measured
+            // mode's spread are a cluster too: which of them the mode is, the frequency cannot
+            // say (the symmetric A3's lateral pair, 5e-5 apart, under 0.05 Hz of noise), and
+            // pairing it to one would let the fit chase the noise's order.
             let fe_cluster = fe_mode
-                .map(cluster_of)
+                .map(|j| {
+                    let c = cluster_of(j);
+                    if has_shape(i) {
+                        return c;
+                    }
+                    let close = RESOLVED_SIGMAS * m.std_hz;
+                    let (mut lo, mut hi) = (c.start, c.end);
+                    while lo > 0 && fe_hz[lo] - fe_hz[lo - 1] < close {
+                        lo -= 1;
+                    }
+                    while hi < fe_hz.len() && fe_hz[hi] - fe_hz[hi - 1] < close {
+                        hi += 1;
+                    }
+                    lo..hi
+                })
                 .filter(|c| c.len() > 1)
                 .map_or_else(Vec::new, |c| c.collect());
             ModePair {
@@ -313,7 +379,9 @@ pub fn pair_modes(
                 difference_pct: fe.map(|f| 100.0 * (f / m.frequency_hz - 1.0)),
                 mac: fe_mode
                     .zip(judged.as_ref())
-                    .map(|(j, judged)| judged[(i, j)]),
+                    .map(|(j, judged)| judged[(i, j)])
+                    .filter(|v| !v.is_nan()),
+                by_shape: has_shape(i),
                 ambiguous_with,
                 fe_cluster,
                 unpaired: fe_mode.is_none().then(|| reason(i, &partner)),
@@ -323,25 +391,122 @@ pub fn pair_modes(
     (pairs, mac)
 }
 
-/// The measured shapes of the modes at `pose` as columns (sensors x modes), when every one of
-/// them was measured.
+/// Runs of neighbours closer than `close` in an ascending list of frequencies (indices into
+/// it), each run in order.
+fn runs(hz: &[f64], close: f64) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for k in 0..hz.len() {
+        match out.last_mut() {
+            Some(run) if hz[k] - hz[run[run.len() - 1]] < close => run.push(k),
+            _ => out.push(vec![k]),
+        }
+    }
+    out
+}
+
+/// The frequency pairing of the measured modes `modes` (indices into `meas_hz`) with the FE
+/// modes still `available`: each mode's partner, in `modes`' order.
+///
+/// Frequency alone knows the order of modes and their multiplicity: a measured pair closer
+/// than [`RESOLVED_SIGMAS`] times `sigma` (the symmetric A3's lateral pairs) is one physical
+/// pair, whose partner is an FE pair as close, not a single FE mode and its neighbour. So the
+/// measured runs of each multiplicity pair first with the FE runs of the same multiplicity,
+/// in order by their mean frequencies ([`correlation::pair_in_order`]), members in order
+/// within; the modes this leaves then pair in order with the FE modes left. Where a single
+/// mode and a pair cross between the prior model and the truth (at the A3's home pose, the
+/// prior's fourth mode is a single below a pair and the stiffer truth's is a pair below a
+/// single), order alone would pair the measured pair's upper member with the FE single;
+/// multiplicity keeps the pair a pair.
+fn pair_by_frequency(
+    modes: &[usize],
+    meas_hz: &[f64],
+    fe_hz: &[f64],
+    available: &[bool],
+    sigma: f64,
+    settings: &PairingSettings,
+) -> Vec<Option<usize>> {
+    let close = RESOLVED_SIGMAS * sigma;
+    let mut order: Vec<usize> = (0..modes.len()).collect();
+    order.sort_by(|&a, &b| meas_hz[modes[a]].total_cmp(&meas_hz[modes[b]]));
+    let sorted_hz: Vec<f64> = order.iter().map(|&k| meas_hz[modes[k]]).collect();
+    // Measured runs, as positions in `modes`.
+    let measured_runs: Vec<Vec<usize>> = runs(&sorted_hz, close)
+        .into_iter()
+        .map(|r| r.into_iter().map(|k| order[k]).collect())
+        .collect();
+    let free: Vec<usize> = (0..fe_hz.len()).filter(|&j| available[j]).collect();
+    let free_hz: Vec<f64> = free.iter().map(|&j| fe_hz[j]).collect();
+    let fe_runs: Vec<Vec<usize>> = runs(&free_hz, close)
+        .into_iter()
+        .map(|r| r.into_iter().map(|k| free[k]).collect())
+        .collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let mut partner: Vec<Option<usize>> = vec![None; modes.len()];
+    let mut taken = vec![false; fe_hz.len()];
+    let mut sizes: Vec<usize> = measured_runs.iter().map(Vec::len).collect();
+    sizes.sort_unstable();
+    sizes.dedup();
+    for size in sizes.into_iter().rev().filter(|&n| n > 1) {
+        let ours: Vec<&Vec<usize>> = measured_runs.iter().filter(|r| r.len() == size).collect();
+        let theirs: Vec<&Vec<usize>> = fe_runs.iter().filter(|r| r.len() == size).collect();
+        if theirs.is_empty() {
+            continue;
+        }
+        let ours_hz: Vec<f64> = ours
+            .iter()
+            .map(|r| mean(&r.iter().map(|&k| meas_hz[modes[k]]).collect::<Vec<_>>()))
+            .collect();
+        let theirs_hz: Vec<f64> = theirs
+            .iter()
+            .map(|r| mean(&r.iter().map(|&j| fe_hz[j]).collect::<Vec<_>>()))
+            .collect();
+        let all = vec![true; theirs.len()];
+        let runs_paired = correlation::pair_in_order(&ours_hz, &theirs_hz, settings.window, &all);
+        for (r, p) in runs_paired.into_iter().enumerate() {
+            let Some(q) = p else { continue };
+            for (&k, &j) in ours[r].iter().zip(theirs[q]) {
+                partner[k] = Some(j);
+                taken[j] = true;
+            }
+        }
+    }
+    // The rest, in order, with the FE modes left.
+    let rest: Vec<usize> = (0..modes.len()).filter(|&k| partner[k].is_none()).collect();
+    if !rest.is_empty() {
+        let left: Vec<bool> = (0..fe_hz.len())
+            .map(|j| available[j] && !taken[j])
+            .collect();
+        let hz: Vec<f64> = rest.iter().map(|&k| meas_hz[modes[k]]).collect();
+        for (r, p) in correlation::pair_in_order(&hz, fe_hz, settings.window, &left)
+            .into_iter()
+            .enumerate()
+        {
+            partner[rest[r]] = p;
+        }
+    }
+    partner
+}
+
+/// The measured shape of each of the modes at `pose` (`None` for a mode measured without
+/// one), when the measurements have sensors.
 pub fn measured_shapes(
     measurements: &Measurements,
     pose: &PoseSpec,
     modes: &[MeasuredMode],
-) -> Option<DMatrix<f64>> {
+) -> Option<Vec<Option<DVector<f64>>>> {
     if measurements.sensors.is_empty() {
         return None;
     }
-    let columns: Option<Vec<_>> = modes
-        .iter()
-        .map(|m| {
-            measurements
-                .shape(pose, m.mode)
-                .map(|s| nalgebra::DVector::from_column_slice(&s.values))
-        })
-        .collect();
-    columns.map(|c| DMatrix::from_columns(&c))
+    Some(
+        modes
+            .iter()
+            .map(|m| {
+                measurements
+                    .shape(pose, m.mode)
+                    .map(|s| DVector::from_column_slice(&s.values))
+            })
+            .collect(),
+    )
 }
 
 /// Correlate the FE model of `params` with the measurements at every measured pose.
@@ -367,26 +532,27 @@ pub fn correlate(
             let (pairs, mac) = pair_modes(
                 &measured,
                 &fe_hz,
-                shapes.as_ref().zip(at_sensors.as_ref()),
+                shapes.as_deref().zip(at_sensors.as_ref()),
                 settings,
             );
             let comac = shapes.as_ref().zip(at_sensors.as_ref()).and_then(|(m, f)| {
-                let paired: Vec<(usize, usize)> = pairs
+                // COMAC over the pairs made by shape (a mode without one has nothing to add).
+                let paired: Vec<(usize, usize, &DVector<f64>)> = pairs
                     .iter()
                     .enumerate()
-                    .filter_map(|(i, p)| p.fe_mode.map(|j| (i, j)))
+                    .filter_map(|(i, p)| Some((i, p.fe_mode?, m[i].as_ref()?)))
                     .collect();
                 (!paired.is_empty()).then(|| {
                     let a = DMatrix::from_columns(
                         &paired
                             .iter()
-                            .map(|&(_, j)| f.column(j).into_owned())
+                            .map(|&(_, j, _)| f.column(j).into_owned())
                             .collect::<Vec<_>>(),
                     );
                     let b = DMatrix::from_columns(
                         &paired
                             .iter()
-                            .map(|&(i, _)| m.column(i).into_owned())
+                            .map(|&(_, _, y)| y.clone())
                             .collect::<Vec<_>>(),
                     );
                     correlation::comac(&a, &b)
@@ -398,7 +564,7 @@ pub fn correlate(
             Ok(PoseCorrelation {
                 pose,
                 fe_hz,
-                by_shape: mac.is_some(),
+                by_shape: pairs.iter().all(|p| p.by_shape),
                 pairs,
                 mac,
                 comac,
@@ -424,6 +590,92 @@ mod tests {
             frequency_hz,
             std_hz: 0.02,
         }
+    }
+
+    /// Each column of `m` as one measured mode's shape.
+    fn columns(m: &DMatrix<f64>) -> Vec<Option<DVector<f64>>> {
+        (0..m.ncols())
+            .map(|j| Some(m.column(j).into_owned()))
+            .collect()
+    }
+
+    /// One mode of a pose measured without its shape (issue 22): the others still pair by
+    /// shape, each held to the least MAC (two shapes no FE mode has stay unpaired, with their
+    /// MACs, instead of the whole pose falling back to frequency), and the shapeless one
+    /// pairs by frequency with an FE mode the shapes left.
+    #[test]
+    fn a_mode_without_a_shape_pairs_by_frequency_and_the_others_keep_the_least_mac() {
+        let fe_hz = [60.0, 80.0, 100.0];
+        let fe = DMatrix::from_row_slice(
+            3,
+            3,
+            &[
+                1.0, 0.0, 0.0, //
+                0.0, 1.0, 0.0, //
+                0.0, 0.0, 1.0,
+            ],
+        );
+        let y = |v: [f64; 3]| Some(DVector::from_column_slice(&v));
+        // Mode 1 like FE 1; mode 2 without a shape; mode 3 at FE 3's frequency with a shape
+        // half like FE 2 (MAC 0.5 with it, 0.5 with FE 3: below the least MAC).
+        let measured = [mode(1, 60.2), mode(2, 79.0), mode(3, 100.3)];
+        let shapes = vec![y([1.0, 0.0, 0.0]), None, y([0.0, 1.0, 1.0])];
+        let (pairs, mac) = pair_modes(
+            &measured,
+            &fe_hz,
+            Some((&shapes, &fe)),
+            &PairingSettings::default(),
+        );
+        assert_eq!(pairs[0].fe_mode, Some(0));
+        assert!(pairs[0].by_shape);
+        assert_eq!(pairs[1].fe_mode, Some(1));
+        assert!(!pairs[1].by_shape && pairs[1].mac.is_none());
+        assert_eq!(pairs[2].fe_mode, None);
+        assert!(
+            matches!(pairs[2].unpaired, Some(Unpaired::BelowMinMac { mac, .. }) if (mac - 0.5).abs() < 1e-12),
+            "{:?}",
+            pairs[2]
+        );
+        let mac = mac.unwrap();
+        assert!(mac.row(1).iter().all(|v| v.is_nan()));
+        assert!((mac[(2, 2)] - 0.5).abs() < 1e-12);
+    }
+
+    /// By frequency alone a measured pair pairs with an FE pair: the A3's home pose, where the
+    /// prior's fourth mode is a single below a lateral pair and the stiffer truth's a pair
+    /// below a single (the numbers of `harness/tests/updating.rs`' frequency-only campaign).
+    /// Order alone would give measured 5 the FE pair's lower member and measured 6 its upper
+    /// one, with measured 4 on the FE single; multiplicity keeps the pairs whole, and the
+    /// first pair, whose measured order the noise reversed, is one cluster.
+    #[test]
+    fn by_frequency_a_pair_pairs_with_a_pair() {
+        let fe_hz = [63.2009, 63.2043, 94.3532, 201.5066, 205.0629, 205.0651];
+        let hz = [61.2920, 61.2744, 87.6400, 194.6135, 194.6187, 213.6430];
+        let measured: Vec<MeasuredMode> = hz
+            .iter()
+            .enumerate()
+            .map(|(k, &f)| MeasuredMode {
+                std_hz: 0.05,
+                ..mode(k + 1, f)
+            })
+            .collect();
+        let (pairs, _) = pair_modes(&measured, &fe_hz, None, &PairingSettings::default());
+        let partners: Vec<Option<usize>> = pairs.iter().map(|p| p.fe_mode).collect();
+        assert_eq!(
+            partners,
+            [Some(1), Some(0), Some(2), Some(4), Some(5), Some(3)],
+            "{pairs:#?}"
+        );
+        assert_eq!(pairs[0].fe_cluster, vec![0, 1]);
+        assert_eq!(pairs[3].fe_cluster, vec![4, 5]);
+        assert!(pairs[5].fe_cluster.is_empty());
+        // Order alone (a measured spread too large to tell the pairs): in order, crossing.
+        let loose: Vec<MeasuredMode> = measured
+            .iter()
+            .map(|m| MeasuredMode { std_hz: 1e-4, ..*m })
+            .collect();
+        let (pairs, _) = pair_modes(&loose, &fe_hz, None, &PairingSettings::default());
+        assert_eq!(pairs[5].fe_mode, Some(5));
     }
 
     #[test]
@@ -454,6 +706,7 @@ mod tests {
                 0.0, 0.0, 1.0, 0.0,
             ],
         );
+        let shapes = columns(&shapes);
         let settings = PairingSettings::default();
         let (pairs, mac) = pair_modes(&measured, &fe_hz, Some((&shapes, &fe)), &settings);
         let mac = mac.unwrap();

@@ -10,6 +10,12 @@
 //!   is H at s = 1 / T + i w (the window moves every pole by -1 / T; see
 //!   `covalid_twin::response`). A file that does not say is refused: the two differ by the
 //!   whole of a light damping, and guessing either would compare different functions.
+//!   The line assumes the window starts at the hit (t = 0 at the impact) and that the force
+//!   spectrum is the windowed force's: either the force channel was multiplied by the same
+//!   exponential, or the hit is an impulse far shorter than T (the window is 1 over it), which
+//!   covalid's virtual test is. An optional `force windowed` or `force impulse` after the time
+//!   constant says which; any other force word (a transient or rectangular force window, say)
+//!   contradicts the line and is refused.
 //! - `axes tool` (X, Y, Z are the tool frame's x, y, z: the platform's u, v, w at the pose) or
 //!   `axes base` (the base frame's). Refused when absent, for the same reason.
 //!
@@ -71,16 +77,35 @@ pub fn read(r: &FrfRecord) -> Result<RecordIds, (String, String)> {
                 let rest: Vec<&str> = line.split_whitespace().skip(1).collect();
                 let w = match rest.as_slice() {
                     ["none"] => Window::None,
-                    ["exponential", "tau_s", t] => match t.parse::<f64>() {
-                        Ok(tau_s) if tau_s.is_finite() && tau_s > 0.0 => {
-                            Window::Exponential { tau_s }
+                    ["exponential", "tau_s", t, force @ ..] => {
+                        match force {
+                            [] | ["force", "windowed" | "impulse"] => {}
+                            _ => {
+                                return bad(
+                                    "window exponential tau_s <T>, optionally followed by \
+                                     `force windowed` (the force channel multiplied by the same \
+                                     exp(-t / T)) or `force impulse` (a hit far shorter than T): \
+                                     only then is the record H at s = 1 / T + i w; a force \
+                                     window of another kind makes it neither",
+                                );
+                            }
                         }
-                        _ => {
-                            return bad("window exponential tau_s <T>, T a time constant > 0 s");
+                        match t.parse::<f64>() {
+                            Ok(tau_s) if tau_s.is_finite() && tau_s > 0.0 => {
+                                Window::Exponential { tau_s }
+                            }
+                            _ => {
+                                return bad(
+                                    "window exponential tau_s <T>, T a time constant > 0 s",
+                                );
+                            }
                         }
-                    },
+                    }
                     _ => {
-                        return bad("window none, or window exponential tau_s <T> (seconds)");
+                        return bad(
+                            "window none, or window exponential tau_s <T> [force windowed | \
+                             force impulse] (seconds)",
+                        );
                     }
                 };
                 if out.window.is_some_and(|v| v != w) {

@@ -57,9 +57,15 @@
 //! A file without a 164 is taken to be in mm already, the unit covalid's sensor files use. A
 //! file with two 164s of different length factors is refused: which data each describes would
 //! be a guess. Mode values are not converted: they are shapes of any scaling, and a scale
-//! common to a mode changes no MAC. Coordinate system numbers and colours are read as integers
-//! and not used: coordinates are taken in the base frame (there is no reader of 2420, the
-//! coordinate systems). `covalid correlate` takes the sensors' positions from the sensors file
+//! common to a mode changes no MAC. A node's coordinate systems must be the global one (0, or
+//! 1 as I-DEAS labels it; there is no reader of 2420, the local systems), else the node is
+//! refused with its field; colours are read as integers and not used. Record 6 of a 55 is
+//! checked field by field against what a mode shape of a structure is: model type 1 or 0,
+//! analysis type 2, data characteristic 2 (three values a node) or 3 (six), the values per node
+//! that characteristic holds, specific data type displacement (8), velocity (11), acceleration
+//! (12) or unknown (0) (a real mode's three differ by factors common to the mode, which no MAC
+//! sees), data type 2 or 4 (real, single or double precision); anything else (a stress, a
+//! temperature, complex values) is refused with its field and value. `covalid correlate` takes the sensors' positions from the sensors file
 //! and uses only the modes' node values here, by node label.
 //!
 //! A mode's pose is not part of the format; it is carried, as covalid writes it, by an ID line
@@ -421,6 +427,39 @@ const NODE_RECORD: [&str; 4] = [
     "colour",
 ];
 
+/// A node's definition and displacement coordinate systems must be the global Cartesian one:
+/// 0, or 1, the label I-DEAS gives it (blank: the default, 0). Any other is a local system
+/// that only a dataset 2420 defines, which covalid does not read: its positions or its mode
+/// values would be taken in the wrong frame, so the node is refused, naming the field.
+fn global_systems(
+    c: &Cursor<'_>,
+    line: usize,
+    dataset: &str,
+    label: i64,
+    ints: &[Option<i64>],
+) -> Result<(), DataError> {
+    for (k, (field, columns)) in [
+        ("coordinate system", "columns 11 to 20"),
+        ("displacement coordinate system", "columns 21 to 30"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if let Some(cs) = ints.get(k + 1).copied().flatten()
+            && !matches!(cs, 0 | 1)
+        {
+            return Err(c.fail(
+                line,
+                &format!("{dataset}, node {label}: {field} ({columns})"),
+                &cs.to_string(),
+                "0 or 1, the global Cartesian system: local systems (dataset 2420) are not \
+                 read, so positions and mode values in one would be taken in the wrong frame",
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// One dataset of a universal file: its number, its header line and the lines between the
 /// header and the closing delimiter, each with its 1-based line number.
 pub(super) struct Dataset<'a> {
@@ -595,6 +634,7 @@ pub fn parse(text: &str, file: &str) -> Result<UffFile, DataError> {
                     let (ln, rec) = c.next("node")?;
                     let ints = c.integers(ln, rec, "dataset 15", &NODE_RECORD, 1, false)?;
                     let label = ints[0].expect("a required field");
+                    global_systems(&c, ln, "dataset 15", label, &ints)?;
                     let coords = cols(rec, 40, usize::MAX);
                     let fields = split_reals(&coords, &[13], is_number);
                     let xyz: Vec<f64> = fields.iter().filter_map(|f| number(f)).collect();
@@ -617,6 +657,7 @@ pub fn parse(text: &str, file: &str) -> Result<UffFile, DataError> {
                     let (ln, rec) = c.next("node")?;
                     let ints = c.integers(ln, rec, "dataset 2411", &NODE_RECORD, 1, true)?;
                     let label = ints[0].expect("a required field");
+                    global_systems(&c, ln, "dataset 2411", label, &ints)?;
                     let xyz = c.reals(3, 25, "x, y, z")?;
                     out.nodes.push(UffNode {
                         label,
@@ -687,7 +728,19 @@ fn mode_55(c: &mut Cursor<'_>) -> Result<UffMode, DataError> {
         .into_iter()
         .map(|v| v.expect("required fields"))
         .collect();
-    let (analysis, data_type, per_node) = (r6[1], r6[4], r6[5]);
+    let (model, analysis, characteristic, specific, data_type, per_node) =
+        (r6[0], r6[1], r6[2], r6[3], r6[4], r6[5]);
+    // Each field of record 6 is checked against what a mode shape of a structure is; the
+    // ones that say the values are something else (a temperature, a stress) are refused,
+    // never read as displacements.
+    if !matches!(model, 0 | 1) {
+        return Err(c.fail(
+            ln,
+            "record 6, model type (columns 1 to 10)",
+            &model.to_string(),
+            "1 (structural) or 0 (unknown): 2 is heat transfer, 3 fluid flow",
+        ));
+    }
     if analysis != 2 {
         return Err(c.fail(
             ln,
@@ -696,22 +749,59 @@ fn mode_55(c: &mut Cursor<'_>) -> Result<UffMode, DataError> {
             "2 (normal modes)",
         ));
     }
-    if data_type != 2 {
+    let wanted = match characteristic {
+        2 => 3,
+        3 => 6,
+        other => {
+            return Err(c.fail(
+                ln,
+                "record 6, data characteristic (columns 21 to 30)",
+                &other.to_string(),
+                "2 (three translations a node) or 3 (three translations and three rotations): \
+                 1 is a scalar, 4 to 6 tensors and stress resultants",
+            ));
+        }
+    };
+    // Displacement, velocity or acceleration: a real normal mode's three shapes differ by the
+    // factors omega and -omega^2 common to the whole mode, which no MAC (and no COMAC after
+    // its scale factor) sees; unknown is taken as one of them.
+    if !matches!(specific, 0 | 8 | 11 | 12) {
+        return Err(c.fail(
+            ln,
+            "record 6, specific data type (columns 31 to 40)",
+            &specific.to_string(),
+            "8 (displacement), 11 (velocity), 12 (acceleration) or 0 (unknown): a mode \
+             shape's motion; 1 is general, 2 stress, 3 strain, 5 temperature, ...",
+        ));
+    }
+    // Single or double precision reals; complex modes (5, 6) are not normal modes' shapes.
+    if !matches!(data_type, 2 | 4) {
         return Err(c.fail(
             ln,
             "record 6, data type (columns 41 to 50)",
             &data_type.to_string(),
-            "2 (real): covalid reads real normal modes",
+            "2 (real, single precision) or 4 (real, double precision): covalid reads real \
+             normal modes (5 and 6 are complex)",
         ));
     }
-    if !(3..=6).contains(&per_node) {
+    if per_node != wanted {
         return Err(c.fail(
             ln,
             "record 6, values per node (columns 51 to 60)",
             &per_node.to_string(),
-            "3 (translations) or 6 (and rotations)",
+            &format!(
+                "{wanted}, what data characteristic {characteristic} holds ({})",
+                if wanted == 3 {
+                    "three translations"
+                } else {
+                    "three translations and three rotations"
+                }
+            ),
         ));
     }
+    // A double's field as written (D25.16 and the like); any whitespace-separated layout is
+    // read as well.
+    let value_width = if data_type == 4 { 25 } else { 13 };
     let (ln, r7) = c.next("record 7")?;
     let r7 = c.integers(ln, r7, "record 7", &RECORD_7, 4, true)?;
     let (ni, nr, mode) = (
@@ -774,7 +864,7 @@ fn mode_55(c: &mut Cursor<'_>) -> Result<UffMode, DataError> {
         })?;
         let v = c.reals(
             per_node as usize,
-            13,
+            value_width,
             &format!("node {label}'s values ({per_node} declared by record 6)"),
         )?;
         if let Some(x) = v.iter().find(|x| x.abs() > MAX_SHAPE_VALUE) {
@@ -1252,6 +1342,86 @@ mod tests {
         assert!(e.allowed.contains("normal modes"), "{e}");
         let m = parse(&mode_file(R6, R7, R8, VALUES), "x.uff").unwrap();
         assert_eq!(m.modes[0].values, vec![(1, Vector3::new(1.0, -2.0, 3.0))]);
+    }
+
+    /// Record 6 says what the values are, and a 55 whose values are not a structure's mode
+    /// shape is refused naming the field (issue 22: a file marked "scalar, stress" was read as
+    /// displacements); a double-precision one (data type 4) is read, its values as written in
+    /// D25.16 or separated by spaces; a velocity or acceleration shape is read as it is.
+    #[test]
+    fn record_6_fields_say_what_the_values_are() {
+        let refused: &[(&str, &str, &str)] = &[
+            (
+                "         2         2         2         8         2         3",
+                "record 6, model type (columns 1 to 10)",
+                "2",
+            ),
+            (
+                "         1         2         1         2         2         1",
+                "record 6, data characteristic (columns 21 to 30)",
+                "1",
+            ),
+            (
+                "         1         2         2         2         2         3",
+                "record 6, specific data type (columns 31 to 40)",
+                "2",
+            ),
+            (
+                "         1         2         2         8         5         3",
+                "record 6, data type (columns 41 to 50)",
+                "5",
+            ),
+            (
+                "         1         2         3         8         2         3",
+                "record 6, values per node (columns 51 to 60)",
+                "3",
+            ),
+        ];
+        for (r6, field, value) in refused {
+            let e = parse(&mode_file(r6, R7, R8, VALUES), "x.uff").unwrap_err();
+            assert_eq!(
+                (e.line, e.column.as_str(), e.value.as_str()),
+                (8, *field, *value),
+                "{e}"
+            );
+        }
+        let double = mode_file(
+            "         1         2         2         8         4         3",
+            R7,
+            R8,
+            "  1.0000000000000000D+00 -2.0000000000000000D+00  3.0000000000000000D+00",
+        );
+        let m = parse(&double, "x.uff").unwrap();
+        assert_eq!(m.modes[0].values, vec![(1, Vector3::new(1.0, -2.0, 3.0))]);
+        for specific in ["0", "11", "12"] {
+            let r6 = format!("         1         2         2{specific:>10}         2         3");
+            assert!(
+                parse(&mode_file(&r6, R7, R8, VALUES), "x.uff").is_ok(),
+                "{specific}"
+            );
+        }
+    }
+
+    /// A node in a local coordinate system (dataset 15's or 2411's systems other than the
+    /// global 0 or 1) is refused naming the node and the field: covalid reads no 2420.
+    #[test]
+    fn a_node_in_a_local_coordinate_system_is_refused() {
+        let node = |cs: &str, disp: &str| {
+            format!(
+                "    -1\n    15\n         7{cs:>10}{disp:>10}         1  1.00000E+02  0.00000E+00  7.75000E+02\n    -1\n"
+            )
+        };
+        assert!(parse(&node("0", "0"), "x.uff").is_ok());
+        assert!(parse(&node("1", "1"), "x.uff").is_ok());
+        let e = parse(&node("0", "12"), "x.uff").unwrap_err();
+        assert_eq!(e.line, 3);
+        assert_eq!(
+            e.column,
+            "dataset 15, node 7: displacement coordinate system (columns 21 to 30)"
+        );
+        assert_eq!(e.value, "12");
+        let e = parse(&node("4", "0"), "x.uff").unwrap_err();
+        assert!(e.column.contains("node 7: coordinate system"), "{e}");
     }
 
     /// Records 6 and 7 are read by their ten-column fields: a field that is not an integer is

@@ -388,6 +388,9 @@ struct Unit {
     measured: Vec<MeasuredMode>,
     /// 0-based, ascending in frequency.
     fe: Vec<usize>,
+    /// Paired by frequency (no measured shape): the data know its mode by its place in the
+    /// order of frequencies alone.
+    by_frequency: bool,
 }
 
 impl Unit {
@@ -695,6 +698,7 @@ fn track(units: &[Unit], reference: &Analysis, trial: &Analysis) -> Option<Vec<U
         .map(|u| Unit {
             measured: u.measured.clone(),
             fe: Vec::new(),
+            by_frequency: u.by_frequency,
         })
         .collect();
     for (i, p) in partner.iter().enumerate() {
@@ -706,6 +710,25 @@ fn track(units: &[Unit], reference: &Analysis, trial: &Analysis) -> Option<Vec<U
     }
     for u in &mut out {
         u.fe.sort_unstable();
+    }
+    // The single modes paired by frequency keep their order: measured only as frequencies,
+    // two of them whose FE partners cross during the search (a stiffness that moves one past
+    // the other) are told apart by nothing but their order, so they trade partners where the
+    // shapes would hold them to the prior's identity and the search would chase a crossing the
+    // data cannot see. The set of FE modes they use is still the one the shapes follow.
+    let single: Vec<usize> = (0..out.len())
+        .filter(|&k| out[k].by_frequency && out[k].fe.len() == 1 && out[k].measured.len() == 1)
+        .collect();
+    let mut fe: Vec<usize> = single.iter().map(|&k| out[k].fe[0]).collect();
+    fe.sort_by(|&a, &b| modes.frequencies_hz[a].total_cmp(&modes.frequencies_hz[b]));
+    let mut by_measured = single;
+    by_measured.sort_by(|&a, &b| {
+        out[a].measured[0]
+            .frequency_hz
+            .total_cmp(&out[b].measured[0].frequency_hz)
+    });
+    for (k, j) in by_measured.into_iter().zip(fe) {
+        out[k].fe = vec![j];
     }
     Some(out)
 }
@@ -767,6 +790,7 @@ fn units_of(pairs: &[ModePair]) -> (Vec<Unit>, Vec<(MeasuredMode, Unpaired)>) {
             None => units.push(Unit {
                 measured: vec![p.measured],
                 fe,
+                by_frequency: !p.by_shape,
             }),
         }
     }
@@ -778,12 +802,14 @@ fn units_of(pairs: &[ModePair]) -> (Vec<Unit>, Vec<(MeasuredMode, Unpaired)>) {
     (units, unpaired)
 }
 
-/// The measured and FE shapes at the sensors of one pose, if shapes were measured.
+/// The measured shapes of one pose's modes (`None` for a mode measured without one) and the FE
+/// shapes at the sensors, if the measurements have sensors.
+#[allow(clippy::type_complexity)]
 fn shapes_at(
     measurements: &Measurements,
     pf: &PoseFit,
     sol: &Analysis,
-) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+) -> Option<(Vec<Option<DVector<f64>>>, DMatrix<f64>)> {
     let shapes = measured_shapes(measurements, &pf.pose, &pf.measured)?;
     let at = sensors::fe_at_sensors(sol, &measurements.sensors, sol.modes.len());
     Some((shapes, at))
@@ -826,7 +852,7 @@ fn describe(
             // frequency (within a degenerate cluster any order is as good).
             for (rank, m) in u.measured.iter().enumerate() {
                 let j = u.fe[rank.min(u.fe.len() - 1)];
-                let mac = shapes.as_ref().map(|(meas, at)| {
+                let mac = shapes.as_ref().and_then(|(meas, at)| {
                     let col = pf
                         .measured
                         .iter()
@@ -834,7 +860,7 @@ fn describe(
                         .expect("a measured mode of the pose");
                     let span: Vec<DVector<f64>> =
                         u.fe.iter().map(|&j| at.column(j).into_owned()).collect();
-                    subspace_mac(&meas.column(col).into_owned(), &span)
+                    Some(subspace_mac(meas[col].as_ref()?, &span))
                 });
                 per_mode.push(Residual {
                     pose: pf.pose,
@@ -887,7 +913,7 @@ fn pair_all(
         let (pairs, _) = pair_modes(
             &pf.measured,
             &sol.modes.frequencies_hz,
-            shapes.as_ref().map(|(m, f)| (m, f)),
+            shapes.as_ref().map(|(m, f)| (m.as_slice(), f)),
             settings,
         );
         let (u, lost) = units_of(&pairs);

@@ -20,8 +20,10 @@
 //! z within each input.
 //!
 //! **Noise.** Each value gets complex circular Gaussian noise of standard deviation
-//! `noise_pct` percent of its record's peak magnitude (real and imaginary parts each
-//! `noise_pct / 100 * peak / sqrt(2)`), drawn from one seeded generator in the records' order,
+//! `noise_pct` percent of the peak magnitude of the strongest record of its hit (real and
+//! imaginary parts each `noise_pct / 100 * peak / sqrt(2)`), as an analyser's floor is set by
+//! the input range its strongest channel needs: a record that vanishes by symmetry is then
+//! noise at a real test's level, not 1e-7 of it. Drawn from one seeded generator in the records' order,
 //! so a campaign is reproducible.
 
 use nalgebra::{Matrix3, Vector3};
@@ -133,12 +135,14 @@ pub fn measure_frf(
             .collect();
         let mut hammer = tool_point_hammer(scenario, &twin, &twin_hz, &lines_hz)?;
         for input in 0..3 {
+            // The noise floor of a hit is the analyser's: set by its strongest channel (the
+            // input range is chosen for it), the same for every response of the hit.
+            let peak = hammer
+                .h
+                .iter()
+                .flat_map(|m| (0..3).map(move |o| m[(o, input)].norm()))
+                .fold(0.0, f64::max);
             for output in 0..3 {
-                let peak = hammer
-                    .h
-                    .iter()
-                    .map(|m| m[(output, input)].norm())
-                    .fold(0.0, f64::max);
                 let sigma = campaign.noise_pct / 100.0 * peak / std::f64::consts::SQRT_2;
                 for m in &mut hammer.h {
                     m[(output, input)] +=
@@ -182,7 +186,7 @@ pub fn records(poses: &[MeasuredFrfPose], campaign: &FrfCampaign) -> Vec<FrfReco
                     frequencies_hz: p.lines_hz.clone(),
                     values: p.hammer.h.iter().map(|m| m[(output, input)]).collect(),
                     id: format!(
-                        "H {}{} tool point: twin hammer H1, noise {} % of peak, seed {}",
+                        "H {}{} tool point: twin hammer H1, noise {} % of the hit's top peak, seed {}",
                         name[output], name[input], campaign.noise_pct, campaign.seed
                     ),
                     notes: vec![

@@ -4,7 +4,7 @@
 //! reason); `covalid update` is the command that judges.
 
 use super::out;
-use std::{fmt::Write as _, path::PathBuf, process::ExitCode};
+use std::{path::PathBuf, process::ExitCode};
 
 use super::{
     Failure,
@@ -12,12 +12,9 @@ use super::{
     record_args::{RecordArgs, record_with},
 };
 use crate::{
-    calibration::correlate::{DEFAULT_MIN_MAC, PairingSettings, PoseCorrelation, correlate},
-    calibration::measured::Measurements,
-    report::{
-        SCHEMA_VERSION,
-        correlate::{CorrelateReport, PairReport, PoseCorrelationReport, SensorComac},
-    },
+    calibration::correlate::{DEFAULT_MIN_MAC, PairingSettings, correlate},
+    calibration::correlate_report::{report, tables},
+    calibration::frf_correlate::FrfTolerances,
     scenario,
 };
 
@@ -48,200 +45,36 @@ pub struct CorrelateArgs {
     /// With --frf, the pose of a file whose records carry no pose line.
     #[arg(long, value_name = "PSI_DEG,THETA_DEG,Z_MM", value_parser = super::parse_pose, allow_hyphen_values = true, requires = "frf")]
     pub pose: Option<crate::scenario::PoseSpec>,
-    /// With --frf, the least FRAC every judged FRF must reach, else exit 1. The default lies
-    /// below what the unchanged twin's rapier test reaches with 1 % noise and above what a
-    /// 10 % change in the joints' damping leaves (README, `covalid correlate --frf`).
-    #[arg(long, value_name = "FRAC", default_value_t = DEFAULT_MIN_FRAC, requires = "frf")]
+    /// With --frf, the least FRAC every judged FRF must reach, else exit 1 (default and reason:
+    /// `FrfTolerances::default`, README `covalid correlate --frf`).
+    #[arg(long, value_name = "FRAC", default_value_t = FrfTolerances::default().min_frac, requires = "frf")]
     pub min_frac: f64,
+    /// With --frf, the least median CSAC of a pose (shape and sign at a line), else exit 1.
+    #[arg(long, value_name = "CSAC", default_value_t = FrfTolerances::default().min_csac, requires = "frf")]
+    pub min_csac: f64,
+    /// With --frf, the least median CSF of a pose (shape, sign and amplitude), else exit 1.
+    #[arg(long, value_name = "CSF", default_value_t = FrfTolerances::default().min_csf, requires = "frf")]
+    pub min_csf: f64,
+    /// With --frf, the largest |frequency gap| of a judged peak, percent, else exit 1.
+    #[arg(long, value_name = "PCT", default_value_t = FrfTolerances::default().max_frequency_gap_pct, requires = "frf")]
+    pub max_frequency_gap_pct: f64,
+    /// With --frf, the largest |gap| of a judged peak's |H|, percent of the FE's, else exit 1.
+    #[arg(long, value_name = "PCT", default_value_t = FrfTolerances::default().max_compliance_gap_pct, requires = "frf")]
+    pub max_compliance_gap_pct: f64,
+    /// With --frf, the largest |level ratio - 1| of a judged FRF against the FE's, percent
+    /// (its root-sum-square over the lines), else exit 1.
+    #[arg(long, value_name = "PCT", default_value_t = FrfTolerances::default().max_amplitude_gap_pct, requires = "frf")]
+    pub max_amplitude_gap_pct: f64,
+    /// With --frf, an FRF is judged when its FE or measured peak reaches this share of its
+    /// pose's largest.
+    #[arg(long, value_name = "SHARE", default_value_t = FrfTolerances::default().judged_share, requires = "frf")]
+    pub judged_share: f64,
     /// Print one JSON object instead of the tables.
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
     pub record: RecordArgs,
 }
-
-fn matrix(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
-    m.row_iter().map(|r| r.iter().copied().collect()).collect()
-}
-
-/// The JSON report of a correlation.
-pub fn report(
-    scenario: &crate::scenario::Scenario,
-    measured: &str,
-    m: &Measurements,
-    poses: &[PoseCorrelation],
-    settings: &PairingSettings,
-) -> CorrelateReport {
-    CorrelateReport {
-        window: settings.window,
-        min_mac: settings.min_mac,
-        unpaired: poses
-            .iter()
-            .flat_map(|p| &p.pairs)
-            .filter(|x| x.fe_mode.is_none())
-            .count(),
-        schema_version: SCHEMA_VERSION,
-        scenario: scenario.name.clone(),
-        machine: crate::report::MachineReport::of(scenario),
-        measured: measured.to_string(),
-        sensors: m.sensors.iter().map(|s| s.name.clone()).collect(),
-        poses: poses
-            .iter()
-            .map(|p| PoseCorrelationReport {
-                pose: p.pose,
-                paired_by: if p.by_shape { "shape" } else { "frequency" }.into(),
-                fe_hz: p.fe_hz.clone(),
-                pairs: p
-                    .pairs
-                    .iter()
-                    .map(|x| PairReport {
-                        measured_mode: x.measured.mode,
-                        measured_hz: x.measured.frequency_hz,
-                        std_hz: x.measured.std_hz,
-                        fe_mode: x.fe_mode.map(|j| j + 1),
-                        fe_hz: x.fe_hz,
-                        difference_pct: x.difference_pct,
-                        normalised: x
-                            .fe_hz
-                            .map(|f| (f - x.measured.frequency_hz) / x.measured.std_hz),
-                        mac: x.mac,
-                        ambiguous_with: x.ambiguous_with.iter().map(|j| j + 1).collect(),
-                        fe_cluster: x.fe_cluster.iter().map(|j| j + 1).collect(),
-                        unpaired: x.unpaired.map(|u| u.to_string()),
-                    })
-                    .collect(),
-                mac_matrix: p.mac.as_ref().map(matrix),
-                comac: p.comac.as_ref().map(|c| {
-                    m.sensors
-                        .iter()
-                        .zip(c)
-                        .map(|(s, v)| SensorComac {
-                            sensor: s.name.clone(),
-                            comac: *v,
-                        })
-                        .collect()
-                }),
-                automac: p.automac.as_ref().map(matrix),
-                worst_automac: p.worst_automac().map(|(v, i, j)| (v, i + 1, j + 1)),
-            })
-            .collect(),
-    }
-}
-
-/// The tables for people (also the recording's summary).
-pub fn tables(r: &CorrelateReport) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{}: correlation with {} ({} poses; {})",
-        r.scenario,
-        r.measured,
-        r.poses.len(),
-        if r.sensors.is_empty() {
-            "frequencies only".to_string()
-        } else {
-            format!("{} sensors", r.sensors.len())
-        }
-    );
-    for p in &r.poses {
-        let _ = writeln!(
-            s,
-            "\n== psi {} deg, theta {} deg, z {} mm: paired by {}",
-            p.pose.psi_deg, p.pose.theta_deg, p.pose.z_mm, p.paired_by
-        );
-        let _ = writeln!(
-            s,
-            "{:>5} {:>11} {:>8} {:>4} {:>11} {:>9} {:>9} {:>7}  note",
-            "meas", "f meas Hz", "std Hz", "FE", "f FE Hz", "diff %", "diff/std", "MAC"
-        );
-        for x in &p.pairs {
-            let opt = |v: Option<f64>, w: usize, d: usize| {
-                v.map_or(format!("{:>w$}", "-"), |v| format!("{v:>w$.d$}"))
-            };
-            let note = if let Some(why) = &x.unpaired {
-                format!("UNPAIRED: {why}")
-            } else if x.fe_mode.is_none() {
-                "UNPAIRED".to_string()
-            } else if !x.fe_cluster.is_empty() {
-                format!(
-                    "degenerate FE cluster {:?}: MAC with its span",
-                    x.fe_cluster
-                )
-            } else if !x.ambiguous_with.is_empty() {
-                format!(
-                    "frequency alone cannot tell FE mode {} from {:?}",
-                    x.fe_mode.unwrap_or(0),
-                    x.ambiguous_with
-                )
-            } else {
-                String::new()
-            };
-            let _ = writeln!(
-                s,
-                "{:>5} {:>11.4} {:>8.4} {:>4} {} {} {} {}  {note}",
-                x.measured_mode,
-                x.measured_hz,
-                x.std_hz,
-                x.fe_mode.map_or("-".into(), |j| j.to_string()),
-                opt(x.fe_hz, 11, 4),
-                opt(x.difference_pct, 9, 3),
-                opt(x.normalised, 9, 2),
-                opt(x.mac, 7, 4),
-            );
-        }
-        if let Some(mac) = &p.mac_matrix {
-            let _ = writeln!(
-                s,
-                "MAC (measured modes as rows, FE modes 1 to {}):",
-                p.fe_hz.len()
-            );
-            for (i, row) in mac.iter().enumerate() {
-                let cells: Vec<String> = row.iter().map(|v| format!("{v:.2}")).collect();
-                let _ = writeln!(s, "  {:>3}: {}", i + 1, cells.join(" "));
-            }
-        }
-        if let Some(c) = &p.comac {
-            let cells: Vec<String> = c
-                .iter()
-                .map(|x| format!("{} {:.3}", x.sensor, x.comac))
-                .collect();
-            let _ = writeln!(s, "COMAC: {}", cells.join(", "));
-        }
-        if let Some((v, i, j)) = p.worst_automac {
-            let _ = writeln!(
-                s,
-                "autoMAC of the paired FE modes at these sensors: largest {v:.3} (modes {i} and \
-                 {j}){}",
-                if v > crate::calibration::correlate::AUTOMAC_DISTINCT {
-                    ": these sensors hardly tell them apart"
-                } else {
-                    ": the sensors tell them apart"
-                }
-            );
-        }
-    }
-    if r.unpaired > 0 {
-        let _ = writeln!(
-            s,
-            "\n{} measured mode(s) UNPAIRED (see the notes): no FE mode within the window {:.0} %{} \
-             explains them; `covalid update` leaves them out of the fit and says so",
-            r.unpaired,
-            100.0 * r.window,
-            if r.sensors.is_empty() {
-                String::new()
-            } else {
-                format!(" with MAC >= {}", r.min_mac)
-            }
-        );
-    }
-    s
-}
-
-/// The least FRAC `correlate --frf` accepts by default (see `--min-frac`): 0.99. The unchanged
-/// A3's rapier test with the default 1 % noise reaches 0.99869 to 0.99914 over its three suite
-/// poses, and 1 - FRAC grows as the noise's square: 0.99 leaves room for a test noise of about
-/// 2.5 % of the peak (what a hammer test with a 32 dB floor gives) before a right model fails.
-pub const DEFAULT_MIN_FRAC: f64 = 0.99;
 
 /// The FE model's failure at a measured pose: bad input when the pose is unreachable.
 pub(super) fn pose_failure(p: crate::scenario::PoseSpec, e: covalid_model::ModelError) -> Failure {

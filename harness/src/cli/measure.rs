@@ -73,8 +73,9 @@ pub struct MeasureArgs {
     /// a hammer test's usual 400 to 3200; each line costs a sum over the record's samples).
     #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(2..=4000), requires = "frf")]
     pub lines: u32,
-    /// With --frf, the noise's standard deviation, percent of each record's peak magnitude
-    /// (complex circular Gaussian; 0 to 100). 1 %: -40 dB, a hammer test's usual floor.
+    /// With --frf, the noise's standard deviation, percent of the peak magnitude of the
+    /// strongest record of each hit (complex circular Gaussian; 0 to 100). 1 %: -40 dB, a
+    /// hammer test's usual floor.
     #[arg(long, value_name = "PCT", default_value_t = 1.0, requires = "frf")]
     pub noise: f64,
     /// With --frf, overwrite an existing --out.

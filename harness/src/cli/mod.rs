@@ -20,31 +20,11 @@ mod sensitivity;
 mod sweep;
 mod update;
 
-/// The JSON reports of `correlate` and `update`, built from their results (for the
-/// recordings' tests and for callers that want the report without the command line).
-pub use {correlate::report as correlate_report, update::report as update_report};
-
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-/// Why a command failed, which decides the exit code.
-#[derive(Debug)]
-pub enum Failure {
-    /// The user's input is wrong: exit code 2.
-    Input(anyhow::Error),
-    /// Something went wrong inside: exit code 3.
-    Internal(anyhow::Error),
-}
-
-impl Failure {
-    fn input(e: impl Into<anyhow::Error>) -> Self {
-        Failure::Input(e.into())
-    }
-    fn internal(e: impl Into<anyhow::Error>) -> Self {
-        Failure::Internal(e.into())
-    }
-}
+pub use crate::failure::Failure;
 
 /// Map a validation error to the exit-code class: a refused time step, a work budget or a pose
 /// (or description) the models cannot close is the user's input; anything else is internal.

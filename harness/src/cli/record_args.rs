@@ -81,7 +81,7 @@ impl RecordArgs {
 pub fn record_with(
     sink: Option<Sink>,
     name: &str,
-    f: impl FnOnce(&rerun::RecordingStream) -> anyhow::Result<()>,
+    f: impl FnOnce(&crate::record::sdk::RecordingStream) -> anyhow::Result<()>,
 ) -> Result<(), Failure> {
     let Some(sink) = sink else { return Ok(()) };
     // A viewer that cannot be started or reached is what the flags asked for: bad input. A

@@ -23,6 +23,7 @@
 
 use std::collections::HashMap;
 
+use super::sdk as rerun;
 use rerun::{
     RecordingStream,
     components::{ImageFormat, Radius},
@@ -594,9 +595,63 @@ pub fn record_line_plots(
         fig.validate()?;
     }
     send_sweep_blueprint(rec, prefix, figs)?;
-    let (bw, bh) = SWEEP_BOX;
     for (k, fig) in figs.iter().enumerate() {
-        let base = format!("{prefix}/fig{}", k + 1);
+        draw_line_figure(rec, &format!("{prefix}/fig{}", k + 1), fig)?;
+    }
+    Ok(())
+}
+
+/// Line figures laid out as a test engineer reads them: `tabs` names each tab and its columns
+/// of figures (indices into `figs`), stacked top to bottom (magnitude above phase, the axes
+/// side by side); a last tab `numbers` holds every figure's table.
+pub fn record_figure_grid(
+    rec: &RecordingStream,
+    prefix: &str,
+    figs: &[SweepFigure],
+    tabs: &[(&str, Vec<Vec<usize>>)],
+) -> anyhow::Result<()> {
+    use rerun::blueprint::{
+        Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, TextDocumentView, Vertical,
+    };
+    for fig in figs {
+        fig.validate()?;
+    }
+    let mut containers: Vec<ContainerLike> = tabs
+        .iter()
+        .map(|(name, columns)| {
+            Horizontal::new(columns.iter().map(|column| -> ContainerLike {
+                Vertical::new(column.iter().map(|&k| -> ContainerLike {
+                    Spatial2DView::new(figs[k].title.clone())
+                        .with_origin(format!("/{prefix}/fig{}/plot", k + 1))
+                        .into()
+                }))
+                .into()
+            }))
+            .with_name(*name)
+            .into()
+        })
+        .collect();
+    containers.push(
+        Tabs::new((0..figs.len()).map(|k| -> ContainerLike {
+            TextDocumentView::new(figs[k].title.clone())
+                .with_origin(format!("/{prefix}/fig{}/table", k + 1))
+                .into()
+        }))
+        .with_name("numbers")
+        .into(),
+    );
+    send_static_blueprint(rec, Blueprint::new(Tabs::new(containers)))?;
+    for (k, fig) in figs.iter().enumerate() {
+        draw_line_figure(rec, &format!("{prefix}/fig{}", k + 1), fig)?;
+    }
+    Ok(())
+}
+
+/// One line figure under `base`: its plot (frame, grid, ticks, labels, series, legend) at
+/// `base/plot` and its numbers as markdown at `base/table`.
+fn draw_line_figure(rec: &RecordingStream, base: &str, fig: &SweepFigure) -> anyhow::Result<()> {
+    let (bw, bh) = SWEEP_BOX;
+    {
         let plot = format!("{base}/plot");
         let ((x_lo, x_hi), (y_lo, y_hi)) = fig.ranges();
         // Scene coordinates: x to the right, and y up (the 2D view's y points down).

@@ -18,8 +18,11 @@
 //!   `metadata/version`.
 
 mod maps;
+pub mod sdk;
 mod updating;
-pub use maps::{MAP_RELIEF, SWEEP_BOX, record_line_plots, record_map, record_sweep};
+pub use maps::{
+    MAP_RELIEF, SWEEP_BOX, record_figure_grid, record_line_plots, record_map, record_sweep,
+};
 pub use updating::{correlate_markdown, record_correlation, record_update, update_markdown};
 
 use std::path::{Path, PathBuf};
@@ -27,7 +30,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use covalid_model::{Analysis, Assembly};
 use nalgebra::{Matrix3, Vector3};
-use rerun::{RecordingStream, RecordingStreamBuilder};
+use sdk as rerun;
+use sdk::{RecordingStream, RecordingStreamBuilder};
 
 use crate::{
     scenario::Scenario,

@@ -11,7 +11,7 @@
 //! - `update/parameters`: each parameter's change (percent) as a bar chart;
 //! - `summary`: the tables as markdown ([`correlate_markdown`], [`update_markdown`]).
 
-use rerun::RecordingStream;
+use super::sdk::{self as rerun, RecordingStream};
 
 use crate::{
     maps::figures::viridis,
@@ -40,7 +40,11 @@ fn matrix_image(
     let mut rgba = vec![255u8; 4 * w * h];
     for (i, row) in m.iter().enumerate() {
         for (j, &v) in row.iter().enumerate() {
-            let c = viridis(v.clamp(0.0, 1.0));
+            let c = if v.is_nan() {
+                [230, 230, 230]
+            } else {
+                viridis(v.clamp(0.0, 1.0))
+            };
             for y in i * CELL..(i + 1) * CELL - 1 {
                 for x in j * CELL..(j + 1) * CELL - 1 {
                     let at = 4 * (y * w + x);
@@ -57,7 +61,15 @@ fn matrix_image(
         .collect();
     let labels: Vec<String> = m
         .iter()
-        .flat_map(|row| row.iter().map(|v| format!("{:.0}", 100.0 * v)))
+        .flat_map(|row| {
+            row.iter().map(|v| {
+                if v.is_nan() {
+                    "-".to_string()
+                } else {
+                    format!("{:.0}", 100.0 * v)
+                }
+            })
+        })
         .collect();
     rec.log_static(
         format!("{path}/values"),
@@ -346,10 +358,15 @@ pub fn record_correlation(rec: &RecordingStream, report: &CorrelateReport) -> an
     let (mut measured, mut predicted, mut difference) = (Vec::new(), Vec::new(), Vec::new());
     for (k, p) in report.poses.iter().enumerate() {
         if let Some(mac) = &p.mac_matrix {
+            // A mode measured without a shape has no MAC: its row is drawn blank.
+            let mac: Vec<Vec<f64>> = mac
+                .iter()
+                .map(|r| r.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+                .collect();
             matrix_image(
                 rec,
                 &format!("correlate/pose{}/mac", k + 1),
-                mac,
+                &mac,
                 ("m", "FE"),
             )?;
         }

@@ -19,8 +19,11 @@ pub struct PairReport {
     pub difference_pct: Option<f64>,
     /// (FE - measured) / standard deviation.
     pub normalised: Option<f64>,
-    /// The pair's MAC at the sensors (shapes measured).
+    /// The pair's MAC at the sensors (its shape measured).
     pub mac: Option<f64>,
+    /// "shape" (its shape measured: by MAC, at least the least MAC) or "frequency" (its shape
+    /// not measured: by frequency, in order, among the FE modes the shapes left).
+    pub paired_by: String,
     /// FE modes (1-based) frequency alone cannot tell from the partner (pairing by frequency).
     pub ambiguous_with: Vec<usize>,
     /// The partner's degenerate cluster of FE modes (1-based; empty for a simple mode): its
@@ -41,13 +44,15 @@ pub struct SensorComac {
 #[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct PoseCorrelationReport {
     pub pose: PoseSpec,
-    /// "shape" (MAC) or "frequency".
+    /// "shape" (every mode by MAC), "frequency" (no shape measured) or "mixed" (each pair
+    /// says how it was paired).
     pub paired_by: String,
     /// The FE modes considered, Hz.
     pub fe_hz: Vec<f64>,
     pub pairs: Vec<PairReport>,
-    /// MAC of each measured mode (rows) against each FE mode considered.
-    pub mac_matrix: Option<Vec<Vec<f64>>>,
+    /// MAC of each measured mode (rows) against each FE mode considered; null in the row of
+    /// a mode measured without a shape.
+    pub mac_matrix: Option<Vec<Vec<Option<f64>>>>,
     pub comac: Option<Vec<SensorComac>>,
     /// The FE modes' autoMAC at the sensors.
     pub automac: Option<Vec<Vec<f64>>>,

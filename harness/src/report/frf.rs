@@ -51,7 +51,13 @@ pub struct Peak {
     /// |H| at the peak, in the form's unit.
     pub compliance: f64,
     /// By the half-power bandwidth; absent where a half-power point lies outside the band.
+    /// For a windowed FRF (the hammer test's), the window's share is removed:
+    /// `windowed_damping_ratio - 1 / (2 pi frequency_hz tau)`, as the window adds 1 / tau to
+    /// every decay rate (exact on the pole; the half-power reading is itself approximate).
     pub damping_ratio: Option<f64>,
+    /// For a windowed FRF, the half-power ratio as the windowed FRF shows it (the mode's own
+    /// plus the window's); None without a window.
+    pub windowed_damping_ratio: Option<f64>,
 }
 
 /// One source's FRF.

@@ -11,8 +11,8 @@
 use std::collections::BTreeMap;
 
 use covalid_machine::{
-    BaseSide, Body, Carriage, Joint, JointKind, Limb, Machine, Material, Platform, Rail, Section,
-    Slide, SpringComponent, SpringSet, Station, StationMass,
+    BaseSide, Body, BodyDamping, Carriage, Dampers, Joint, JointKind, Limb, Machine, Material,
+    Platform, Rail, Section, Slide, SpringComponent, SpringSet, Station, StationMass,
 };
 use covalid_model::sensitivity::{JointRef, LimbScalar, LimbSet, Parameter, PlatformScalar};
 use nalgebra::Vector3;
@@ -85,9 +85,13 @@ pub fn unit_of(path: &str) -> (&'static str, f64) {
     }
 }
 
-/// Which table of the document a limb's value comes from.
+/// Which table of the document a limb's value comes from: the limb's own, or the shared one
+/// as this limb inherits it ([`inherited`]).
 struct Namer<'a> {
-    doc: &'a toml::Table,
+    /// `[limb]` less what this limb's own tables replace.
+    shared: &'a toml::Table,
+    /// `[limbs.N]`, if the file has it.
+    own: Option<&'a toml::Table>,
     limb: usize,
 }
 
@@ -101,23 +105,191 @@ impl Namer<'_> {
     }
     /// The limb's own table has the key.
     fn own(&self, path: &str) -> bool {
-        let own = self
-            .doc
-            .get("limbs")
-            .and_then(|l| l.as_table())
-            .and_then(|l| l.get(&self.limb.to_string()));
-        Self::has(own, path)
+        let own = self.own.map(|t| toml::Value::Table(t.clone()));
+        Self::has(own.as_ref(), path)
     }
-    /// The shared table has the key.
+    /// The shared table, as this limb inherits it, has the key.
     fn shared(&self, path: &str) -> bool {
-        Self::has(self.doc.get("limb"), path)
+        let shared = toml::Value::Table(self.shared.clone());
+        Self::has(Some(&shared), path)
+    }
+    /// Where the file has the value (or should): the limb's own field, or the shared one.
+    fn is_shared(&self, path: &str) -> bool {
+        !self.own(path) && self.shared(path)
     }
     /// The field's name where the file has it (or should).
     fn name(&self, path: &str) -> String {
-        if !self.own(path) && self.shared(path) {
+        if self.is_shared(path) {
             format!("limb.{path}")
         } else {
             format!("limbs.{}.{path}", self.limb)
+        }
+    }
+    /// The field's name for a message: a shared field says which limb it was read for.
+    fn name_for_message(&self, path: &str) -> String {
+        if self.is_shared(path) {
+            format!("limb.{path} (as limb {} inherits it)", self.limb)
+        } else {
+            format!("limbs.{}.{path}", self.limb)
+        }
+    }
+}
+
+/// The keys of a spring component's absolute dampers.
+const DAMPER_KEYS: [&str; 6] = [
+    "x_n_s_per_m",
+    "y_n_s_per_m",
+    "z_n_s_per_m",
+    "x_nm_s_per_rad",
+    "y_nm_s_per_rad",
+    "z_nm_s_per_rad",
+];
+
+/// The shared `[limb]` table as limb `own` inherits it. A limb's own table takes the place of
+/// the shared one key by key, except where it replaces a table whole (docs/machine-spec.md
+/// "Shared values and a limb's own"):
+/// - any own table with `inherit = false` replaces the shared table at its place;
+/// - a section whose `shape` differs from the shared one's (hollow-box when absent), and a
+///   joint whose `type` differs, replace the shared section or joint;
+/// - a through joint's `slide`, or a rail's `actuated`, that differs from the shared value
+///   drops the shared drive spring along the slide (`translational.z_n_per_um` and its damper):
+///   a passive slide has no drive, and an actuated one must give its own;
+/// - a spring table in the other form (one component's `x/y/z` keys against named components)
+///   replaces the shared one; a spring component that gives one form of damper (per axis, or
+///   `damping_ratio` with `damping_at_hz`) drops the other form the shared one gives.
+pub(super) fn inherited(shared: &toml::Table, own: Option<&toml::Table>) -> toml::Table {
+    let mut out = shared.clone();
+    if let Some(own) = own {
+        prune(&mut out, own, Level::Limb);
+    }
+    out
+}
+
+/// What a table of `[limb]` is, for [`inherited`]'s rules.
+#[derive(Clone, Copy, PartialEq)]
+enum Level {
+    Limb,
+    Section,
+    Joint,
+    Rail,
+    Springs,
+    SpringComponent,
+    Other,
+}
+
+fn is_false(t: &toml::Table, key: &str) -> bool {
+    t.get(key).and_then(toml::Value::as_bool) == Some(false)
+}
+
+/// A spring table in the single-component form (axis keys directly, not named components).
+fn single_component(t: &toml::Table) -> bool {
+    t.iter().any(|(k, v)| k != "inherit" && !v.is_table())
+}
+
+/// Remove from `shared` what `own` replaces (see [`inherited`]); `level` is what both are.
+fn prune(shared: &mut toml::Table, own: &toml::Table, level: Level) {
+    match level {
+        Level::Section => {
+            let shape = |t: &toml::Table| {
+                t.get("shape")
+                    .and_then(toml::Value::as_str)
+                    .unwrap_or("hollow-box")
+                    .to_string()
+            };
+            if own.contains_key("shape") && shape(own) != shape(shared) {
+                shared.clear();
+                return;
+            }
+        }
+        Level::Joint => {
+            let differs = |key: &str| {
+                own.get(key)
+                    .is_some_and(|v| shared.get(key).is_some_and(|s| s != v))
+            };
+            if differs("type") {
+                shared.clear();
+                return;
+            }
+            if differs("slide") {
+                drop_drive_spring(shared);
+            }
+        }
+        Level::Rail => {
+            let actuated = |t: &toml::Table| t.get("actuated").and_then(toml::Value::as_bool);
+            if actuated(own).is_some() && actuated(own) != actuated(shared).or(Some(true)) {
+                drop_drive_spring(shared);
+            }
+        }
+        Level::Springs => {
+            if single_component(own) != single_component(shared) && !own.is_empty() {
+                shared.clear();
+                return;
+            }
+            if single_component(own) {
+                prune_dampers(shared, own);
+            }
+        }
+        Level::SpringComponent => prune_dampers(shared, own),
+        Level::Limb | Level::Other => {}
+    }
+    for (key, own_value) in own {
+        let Some(own_table) = own_value.as_table() else {
+            continue;
+        };
+        if is_false(own_table, "inherit") {
+            shared.remove(key);
+            continue;
+        }
+        let child = match (level, key.as_str()) {
+            (Level::Limb, "section") => Level::Section,
+            (Level::Limb, "base_joint" | "platform_joint") => Level::Joint,
+            (Level::Limb, "rail") => Level::Rail,
+            (Level::Joint | Level::Rail, "translational" | "rotational") => Level::Springs,
+            (Level::Springs, _) => Level::SpringComponent,
+            _ => Level::Other,
+        };
+        if let Some(toml::Value::Table(shared_table)) = shared.get_mut(key) {
+            prune(shared_table, own_table, child);
+            if shared_table.is_empty() {
+                shared.remove(key);
+            }
+        }
+    }
+}
+
+/// Drop a joint's or rail's drive spring along its slide: `translational.z_n_per_um` with its
+/// damper, in the single form or in every named component.
+fn drop_drive_spring(joint: &mut toml::Table) {
+    let Some(toml::Value::Table(t)) = joint.get_mut("translational") else {
+        return;
+    };
+    let strip = |c: &mut toml::Table| {
+        c.remove("z_n_per_um");
+        c.remove("z_n_s_per_m");
+    };
+    if single_component(t) {
+        strip(t);
+    } else {
+        for (_, v) in t.iter_mut() {
+            if let Some(c) = v.as_table_mut() {
+                strip(c);
+            }
+        }
+    }
+}
+
+/// One spring component: the form of damper `own` gives drops the other form of `shared`.
+fn prune_dampers(shared: &mut toml::Table, own: &toml::Table) {
+    let ratio = |t: &toml::Table| RATIO_KEYS.iter().any(|k| t.contains_key(*k));
+    let absolute = |t: &toml::Table| DAMPER_KEYS.iter().any(|k| t.contains_key(*k));
+    if absolute(own) {
+        for k in RATIO_KEYS {
+            shared.remove(k);
+        }
+    }
+    if ratio(own) {
+        for k in DAMPER_KEYS {
+            shared.remove(k);
         }
     }
 }
@@ -134,7 +306,7 @@ impl LimbChecker<'_> {
     fn fail(&self, path: &str, value: impl ToString, allowed: &str) -> ScenarioError {
         ScenarioError::Invalid {
             origin: self.origin.to_string(),
-            field: self.namer.name(path),
+            field: self.namer.name_for_message(path),
             value: value.to_string(),
             allowed: allowed.to_string(),
         }
@@ -143,7 +315,7 @@ impl LimbChecker<'_> {
     fn missing(&self, path: &str, what: &str) -> ScenarioError {
         ScenarioError::Invalid {
             origin: self.origin.to_string(),
-            field: self.namer.name(path),
+            field: self.namer.name_for_message(path),
             value: "missing".into(),
             allowed: format!(
                 "{what} (in [limbs.{}], or in [limb] for every limb)",
@@ -198,11 +370,15 @@ impl LimbChecker<'_> {
 
     fn direction(&self, path: &str, v: [f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
         let d = Vector3::from(v);
-        if !(d.iter().all(|x| x.is_finite()) && d.norm() > 1e-9) {
+        // Its length must be a finite number too: components of 1e300 are finite, but their
+        // length overflows, and the unit vector the models take of it would be no axis at all.
+        let length = d.norm();
+        if !(d.iter().all(|x| x.is_finite()) && length.is_finite() && length > 1e-9) {
             return Err(self.fail(
                 path,
                 format!("{v:?}"),
-                "a direction of non-zero length (r, t, z components in the placement frame)",
+                "a direction of non-zero, finite length (r, t, z components in the placement \
+                 frame)",
             ));
         }
         Ok(d)
@@ -240,8 +416,9 @@ fn springs(
     } else {
         "n_s_per_m"
     };
-    let empty = toml::Table::new();
-    let table = table.unwrap_or(&empty);
+    let mut table = table.cloned().unwrap_or_default();
+    strip_inherit(c, &mut table, path)?;
+    let table = &table;
     let single = table
         .iter()
         .any(|(k, v)| keys.contains(k) || !v.is_table() || RATIO_KEYS.contains(&k.as_str()));
@@ -267,6 +444,14 @@ fn springs(
         out
     };
     let mut set = SpringSet::default();
+    let components: Vec<(String, toml::Table)> = components
+        .into_iter()
+        .map(|(name, t)| {
+            let mut t = t.clone();
+            let at = format!("{path}.{name}");
+            strip_inherit(c, &mut t, &at).map(|()| (name, t))
+        })
+        .collect::<Result<_, _>>()?;
     for (k, (name, t)) in components.iter().enumerate() {
         let at = if name.is_empty() {
             path.to_string()
@@ -366,14 +551,32 @@ fn springs(
     Ok(set)
 }
 
+/// Take a spring table's `inherit` key out (it only tells how the table was merged), refusing
+/// anything but a boolean.
+fn strip_inherit(
+    c: &LimbChecker<'_>,
+    table: &mut toml::Table,
+    path: &str,
+) -> Result<(), ScenarioError> {
+    match table.remove("inherit") {
+        None | Some(toml::Value::Boolean(_)) => Ok(()),
+        Some(v) => Err(c.fail(
+            &format!("{path}.inherit"),
+            v,
+            "true or false (false: this table replaces the shared one whole)",
+        )),
+    }
+}
+
 /// The keys of the damping-ratio form of a component's dampers.
 const RATIO_KEYS: [&str; 2] = ["damping_ratio", "damping_at_hz"];
 
 /// The dampers beside a component's springs (docs/machine-spec.md §7): absolute per axis
 /// (`x_n_s_per_m`, `x_nm_s_per_rad`, SI), or a damping ratio zeta at a frequency f for every
-/// stiff axis, converted once: c = 2 zeta k / (2 pi f), the damper whose loss factor
-/// omega c / k is 2 zeta at f (a single-DOF resonance at f then has the ratio zeta). The
-/// forms are exclusive; a damper on a free axis is refused (it would carry no force).
+/// stiff axis, kept as the file gives it: each model converts it with its own code (the
+/// damper whose loss factor omega c / k is 2 zeta at f), so that a slip in the conversion
+/// moves one model only. The forms are exclusive; a damper on a free axis is refused (it would
+/// carry no force).
 fn dampers(
     c: &LimbChecker<'_>,
     t: &toml::Table,
@@ -381,7 +584,7 @@ fn dampers(
     damper_keys: &[String],
     stiffness: &[Option<f64>; 3],
     free: [bool; 3],
-) -> Result<[f64; 3], ScenarioError> {
+) -> Result<Dampers, ScenarioError> {
     let number = |key: &str| -> Result<Option<f64>, ScenarioError> {
         match t.get(key) {
             None => Ok(None),
@@ -425,11 +628,10 @@ fn dampers(
                     "a frequency greater than 0.1 Hz and at most 1e5 Hz",
                 ));
             }
-            for a in 0..3 {
-                if let Some(k) = stiffness[a] {
-                    out[a] = 2.0 * zeta * k / (2.0 * std::f64::consts::PI * f);
-                }
-            }
+            return Ok(Dampers::Ratio {
+                ratio: zeta,
+                at_hz: f,
+            });
         }
         (Some(_), None) | (None, Some(_)) => {
             let (given, missing) = if ratio.is_some() {
@@ -472,7 +674,7 @@ fn dampers(
         }
         out[a] = v;
     }
-    Ok(out)
+    Ok(Dampers::PerAxis(out))
 }
 
 fn unit_label(key: &str) -> &'static str {
@@ -910,16 +1112,21 @@ fn section(c: &mut LimbChecker<'_>, raw: Option<&RawSection>) -> Result<Section,
     })
 }
 
-/// The body's beta (C = beta K of its beam): given, or from a damping ratio zeta at f as
-/// beta = 2 zeta / (2 pi f), the ratio a stiffness-proportional mode at f then has. 0 if absent.
-fn body_damping(c: &LimbChecker<'_>, raw: Option<&RawBodyDamping>) -> Result<f64, ScenarioError> {
-    let Some(raw) = raw else { return Ok(0.0) };
+/// The body's stiffness-proportional damping (C = beta K of its beam): beta given, or a damping
+/// ratio zeta at f, kept as the file gives it (each model converts it: beta = 2 zeta / (2 pi f),
+/// the ratio a stiffness-proportional mode at f then has). None (beta 0) if absent.
+fn body_damping(
+    c: &LimbChecker<'_>,
+    raw: Option<&RawBodyDamping>,
+) -> Result<BodyDamping, ScenarioError> {
+    let none = BodyDamping::StiffnessProportional { beta_s: 0.0 };
+    let Some(raw) = raw else { return Ok(none) };
     match (
         raw.stiffness_proportional_s,
         raw.damping_ratio,
         raw.damping_at_hz,
     ) {
-        (None, None, None) => Ok(0.0),
+        (None, None, None) => Ok(none),
         (Some(beta), None, None) => {
             // 1e-2 s: a ratio of 1 at 32 Hz; beyond it no steel or cast structure.
             if !(beta.is_finite() && (0.0..=1e-2).contains(&beta)) {
@@ -929,7 +1136,7 @@ fn body_damping(c: &LimbChecker<'_>, raw: Option<&RawBodyDamping>) -> Result<f64
                     "a beta from 0 to 0.01 s",
                 ));
             }
-            Ok(beta)
+            Ok(BodyDamping::StiffnessProportional { beta_s: beta })
         }
         (None, Some(zeta), Some(f)) => {
             if !(zeta.is_finite() && (0.0..=1.0).contains(&zeta)) {
@@ -946,7 +1153,10 @@ fn body_damping(c: &LimbChecker<'_>, raw: Option<&RawBodyDamping>) -> Result<f64
                     "a frequency greater than 0.1 Hz and at most 1e5 Hz",
                 ));
             }
-            Ok(2.0 * zeta / (2.0 * std::f64::consts::PI * f))
+            Ok(BodyDamping::Ratio {
+                ratio: zeta,
+                at_hz: f,
+            })
         }
         _ => Err(c.fail(
             "body_damping",
@@ -1080,12 +1290,16 @@ fn carriage(c: &mut LimbChecker<'_>, raw: Option<&RawCarriage>) -> Result<Carria
     })
 }
 
+/// A limb's named masses. `names`: every station mass name of the machine, sorted, each once
+/// (what the model's `station_mass_names` gives of the machine these limbs make), so that a
+/// mass's scalar is its name's index there, the same in every limb.
 fn station_masses(
     c: &mut LimbChecker<'_>,
     raw: Option<&BTreeMap<String, RawStationMass>>,
+    names: &[String],
 ) -> Result<Vec<StationMass>, ScenarioError> {
     let mut out = Vec::new();
-    for (k, (name, m)) in raw.into_iter().flatten().enumerate() {
+    for (name, m) in raw.into_iter().flatten() {
         let at = |key: &str| format!("masses.{name}.{key}");
         let station = match m.station.as_deref() {
             Some("front") => Station::Front,
@@ -1107,6 +1321,13 @@ fn station_masses(
         };
         let mass = c.required(m.mass_kg, &at("mass_kg"), "the mass, kg")?;
         let mass_kg = c.value(&at("mass_kg"), mass, false)?;
+        let k = names.binary_search(name).map_err(|_| {
+            c.fail(
+                &at("mass_kg"),
+                "not among the machine's station masses",
+                "an internal error: report it",
+            )
+        })?;
         c.scalar(&at("mass_kg"), LimbScalar::StationMass(k as u8));
         out.push(StationMass {
             name: name.clone(),
@@ -1120,13 +1341,13 @@ fn station_masses(
 /// One limb, merged and checked. Returns it with the scalars met.
 fn limb(
     origin: &str,
-    doc: &toml::Table,
-    number: usize,
+    namer: Namer<'_>,
     merged: &RawLimb,
+    mass_names: &[String],
 ) -> Result<(Limb, Vec<(String, LimbScalar)>), ScenarioError> {
     let mut c = LimbChecker {
         origin,
-        namer: Namer { doc, limb: number },
+        namer,
         scalars: Vec::new(),
     };
     let angle = c.required(
@@ -1149,7 +1370,7 @@ fn limb(
         length_m,
         section: section(&mut c, merged.section.as_ref())?,
         material: material(&mut c, merged.material.as_ref())?,
-        stiffness_damping_s: body_damping(&c, merged.body_damping.as_ref())?,
+        damping: body_damping(&c, merged.body_damping.as_ref())?,
     };
     let base = match &merged.rail {
         None => {
@@ -1245,7 +1466,7 @@ fn limb(
         false,
         false,
     )?;
-    let masses = station_masses(&mut c, merged.masses.as_ref())?;
+    let masses = station_masses(&mut c, merged.masses.as_ref(), mass_names)?;
     let scalars = std::mem::take(&mut c.scalars);
     Ok((
         Limb {
@@ -1461,12 +1682,58 @@ pub(super) fn machine(
         }
     }
     let (platform, mut fields) = platform(origin, &raw.platform)?;
+    // Each limb's view of [limb]: what its own tables replace taken out (`inherited`).
+    let empty = toml::Table::new();
+    let shared_doc = doc
+        .get("limb")
+        .and_then(toml::Value::as_table)
+        .unwrap_or(&empty);
+    let own_doc = |number: usize| {
+        doc.get("limbs")
+            .and_then(toml::Value::as_table)
+            .and_then(|l| l.get(&number.to_string()))
+            .and_then(toml::Value::as_table)
+    };
+    let shared_views: Vec<toml::Table> = (1..=n)
+        .map(|number| inherited(shared_doc, own_doc(number)))
+        .collect();
+    let mut merged: Vec<RawLimb> = Vec::with_capacity(n);
+    for (k, view) in shared_views.iter().enumerate() {
+        // [limb] was read as a RawLimb already; a part of it reads the same way.
+        let shared: RawLimb =
+            toml::Value::Table(view.clone())
+                .try_into()
+                .map_err(|e: toml::de::Error| ScenarioError::Parse {
+                    origin: origin.to_string(),
+                    message: format!("[limb] as limb {} inherits it: {e}", k + 1),
+                })?;
+        let own = raw.limbs.get(&(k + 1).to_string());
+        merged.push(RawLimb::merge(Some(&shared), own).unwrap_or_default());
+    }
+    let namer = |limb: usize| Namer {
+        shared: &shared_views[limb - 1],
+        own: own_doc(limb),
+        limb,
+    };
+    // Station masses are parameters by name (LimbScalar::StationMass indexes this list).
+    let mut mass_names: Vec<String> = merged
+        .iter()
+        .flat_map(|l| l.masses.iter().flat_map(|m| m.keys().cloned()))
+        .collect();
+    mass_names.sort_unstable();
+    mass_names.dedup();
+    if mass_names.len() > usize::from(u8::MAX) + 1 {
+        return Err(fail(
+            "limb.masses",
+            format!("{} distinct station mass names", mass_names.len()),
+            "at most 256 names over the machine's limbs".into(),
+        ));
+    }
     let mut limbs = Vec::with_capacity(n);
     let mut per_limb_scalars = Vec::with_capacity(n);
-    for number in 1..=n {
-        let own = raw.limbs.get(&number.to_string());
-        let merged = RawLimb::merge(Some(&raw.limb), own).unwrap_or_default();
-        let (l, scalars) = limb(origin, doc, number, &merged)?;
+    for (k, merged) in merged.iter().enumerate() {
+        let number = k + 1;
+        let (l, scalars) = limb(origin, namer(number), merged, &mass_names)?;
         limbs.push(l);
         per_limb_scalars.push(scalars);
     }
@@ -1517,14 +1784,27 @@ pub(super) fn machine(
     }
     // The catalogue: each scalar as written (a shared one covering the limbs that take it)
     // and each limb's own copy.
-    let namer = |limb: usize| Namer { doc, limb };
     let mut shared: BTreeMap<String, (LimbScalar, u64)> = BTreeMap::new();
     for (i, scalars) in per_limb_scalars.iter().enumerate() {
         let nm = namer(i + 1);
         for (path, scalar) in scalars {
             let written = nm.name(path);
             if written.starts_with("limb.") {
-                let entry = shared.entry(written).or_insert((*scalar, 0));
+                let entry = shared.entry(written.clone()).or_insert((*scalar, 0));
+                // One shared field must be one scalar in every limb that takes it (a station
+                // mass by its name, a spring component by its place in the shared table).
+                if entry.0 != *scalar {
+                    return Err(fail(
+                        &written,
+                        format!(
+                            "limb {} reads it as {scalar:?}, another as {:?}",
+                            i + 1,
+                            entry.0
+                        ),
+                        "one value for every limb that inherits it: an internal error, report it"
+                            .into(),
+                    ));
+                }
                 entry.1 |= 1 << i;
             }
         }

@@ -118,6 +118,9 @@ pub struct RawLimb {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBodyDamping {
+    /// In a limb's own table: `false` replaces the shared table here whole instead of
+    /// overriding it key by key (docs/machine-spec.md, "Shared values and a limb's own").
+    pub inherit: Option<bool>,
     pub stiffness_proportional_s: Option<f64>,
     pub damping_ratio: Option<f64>,
     pub damping_at_hz: Option<f64>,
@@ -127,6 +130,9 @@ pub struct RawBodyDamping {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSection {
+    /// In a limb's own table: `false` replaces the shared table here whole instead of
+    /// overriding it key by key (docs/machine-spec.md, "Shared values and a limb's own").
+    pub inherit: Option<bool>,
     /// "hollow-box", "tube" or "given".
     pub shape: Option<String>,
     pub w1_mm: Option<f64>,
@@ -149,6 +155,9 @@ pub struct RawSection {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawMaterial {
+    /// In a limb's own table: `false` replaces the shared table here whole instead of
+    /// overriding it key by key (docs/machine-spec.md, "Shared values and a limb's own").
+    pub inherit: Option<bool>,
     pub youngs_modulus_gpa: Option<f64>,
     pub poisson_ratio: Option<f64>,
     pub density_kg_per_m3: Option<f64>,
@@ -158,6 +167,9 @@ pub struct RawMaterial {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawJoint {
+    /// In a limb's own table: `false` replaces the shared table here whole instead of
+    /// overriding it key by key (docs/machine-spec.md, "Shared values and a limb's own").
+    pub inherit: Option<bool>,
     /// "R", "U", "S" or "fixed".
     #[serde(rename = "type")]
     pub kind: Option<String>,
@@ -186,6 +198,9 @@ pub struct RawJoint {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawRail {
+    /// In a limb's own table: `false` replaces the shared table here whole instead of
+    /// overriding it key by key (docs/machine-spec.md, "Shared values and a limb's own").
+    pub inherit: Option<bool>,
     /// Its origin (q = 0) in the base placement frame.
     pub r_mm: Option<f64>,
     pub t_mm: Option<f64>,
@@ -206,6 +221,9 @@ pub struct RawRail {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawCarriage {
+    /// In a limb's own table: `false` replaces the shared table here whole instead of
+    /// overriding it key by key (docs/machine-spec.md, "Shared values and a limb's own").
+    pub inherit: Option<bool>,
     pub mass_kg: Option<f64>,
     /// Principal inertia along the rail frame's x, y, z.
     pub inertia_kg_m2: Option<[f64; 3]>,
@@ -215,6 +233,9 @@ pub struct RawCarriage {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawStationMass {
+    /// In a limb's own table: `false` replaces the shared table here whole instead of
+    /// overriding it key by key (docs/machine-spec.md, "Shared values and a limb's own").
+    pub inherit: Option<bool>,
     /// "front", "base-joint" or "rear".
     pub station: Option<String>,
     pub mass_kg: Option<f64>,
@@ -312,6 +333,7 @@ struct_merge!(RawLimb {
     masses
 });
 struct_merge!(RawSection {
+    inherit,
     shape,
     w1_mm,
     w2_mm,
@@ -329,16 +351,19 @@ struct_merge!(RawSection {
     shear_coefficient
 });
 struct_merge!(RawBodyDamping {
+    inherit,
     stiffness_proportional_s,
     damping_ratio,
     damping_at_hz
 });
 struct_merge!(RawMaterial {
+    inherit,
     youngs_modulus_gpa,
     poisson_ratio,
     density_kg_per_m3
 });
 struct_merge!(RawJoint {
+    inherit,
     kind,
     slide,
     r_mm,
@@ -353,6 +378,7 @@ struct_merge!(RawJoint {
     rotational
 });
 struct_merge!(RawRail {
+    inherit,
     r_mm,
     t_mm,
     z_mm,
@@ -364,10 +390,15 @@ struct_merge!(RawRail {
     rotational
 });
 struct_merge!(RawCarriage {
+    inherit,
     mass_kg,
     inertia_kg_m2
 });
-struct_merge!(RawStationMass { station, mass_kg });
+struct_merge!(RawStationMass {
+    inherit,
+    station,
+    mass_kg
+});
 
 /// The element formulation of the limb bodies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]

@@ -168,7 +168,30 @@ pub fn applies(form: ClosedForm, params: &Params, theta_deg: f64, z_mm: f64) -> 
                     let d = machine.limbs[i].angle_rad - machine.limbs[0].angle_rad;
                     ((d - std::f64::consts::TAU * i as f64 / 3.0).sin()).abs() < 1e-12
                 });
-            if three_fold {
+            // The forms' lever arms are r_p and r_b: every joint centre on its limb's radial
+            // line, in the base's and the platform's planes. An offset along the tangent t
+            // (placement y) or the normal z moves the lever and couples the platform's axial
+            // and twist motions with its tilts, which the scalar forms leave out.
+            let radial = |p: &Vector3<f64>| p.y == 0.0 && p.z == 0.0;
+            let off_line = machine.limbs.iter().enumerate().find_map(|(i, l)| {
+                let base = match &l.base {
+                    BaseSide::Through { joint, .. } => joint.point_m,
+                    BaseSide::Rail { .. } => Vector3::zeros(),
+                };
+                [("platform", l.platform_joint.point_m), ("base", base)]
+                    .into_iter()
+                    .find(|(_, p)| !radial(p))
+                    .map(|(side, p)| (i + 1, side, p))
+            });
+            if let (true, Some((limb, side, p))) = (three_fold, off_line) {
+                Err(format!(
+                    "joint centres on their limbs' radial lines in the base and platform planes: \
+                     limb {limb}'s {side} joint is offset along t by {:.4} m and along z by \
+                     {:.4} m (placement frame), which moves the forms' lever arms; use \
+                     \"rigid-limbs-on-joint-springs\", which takes the geometry as it is",
+                    p.y, p.z
+                ))
+            } else if three_fold {
                 Ok(())
             } else {
                 Err(
@@ -531,6 +554,34 @@ mod tests {
         // 1e-5: the hand values above carry six digits.
         assert!((axial / 328.253 - 1.0).abs() < 1e-5, "{axial}");
         assert!((twist / 196.414 - 1.0).abs() < 1e-5, "{twist}");
+    }
+
+    /// Joints off their radial lines (10 mm along t, or along z) void the scalar
+    /// forms, which say so by limb and side; the rigid-limb form still applies (it builds its
+    /// matrices from the joints' actual centres).
+    #[test]
+    fn offset_joints_refuse_the_scalar_forms() {
+        for offset in [Vector3::new(0.0, 0.01, 0.0), Vector3::new(0.0, 0.0, 0.01)] {
+            let mut p = Params::prototype();
+            // Both sides alike, so that the body stays perpendicular to its R axis and the
+            // home pose closes without parasitic motion.
+            for l in &mut p.machine.limbs {
+                l.platform_joint.point_m += offset;
+                if let BaseSide::Through { joint, .. } = &mut l.base {
+                    joint.point_m += offset;
+                }
+            }
+            for form in [
+                ClosedForm::PlatformAxialOnSJoints,
+                ClosedForm::PlatformTwistOnSJoints,
+            ] {
+                let e = applies(form, &p, 0.0, 775.0).unwrap_err();
+                assert!(e.contains("limb 1's platform joint is offset"), "{e}");
+            }
+            assert!(applies(ClosedForm::RigidLimbsOnJointSprings, &p, 0.0, 775.0).is_ok());
+        }
+        let p = Params::prototype();
+        assert!(applies(ClosedForm::PlatformAxialOnSJoints, &p, 0.0, 775.0).is_ok());
     }
 
     /// The rigid-limb form contains both scalar forms for the A3 when its limbs are held (R

@@ -86,7 +86,7 @@ pub struct ResponseVerdict {
 /// Whether the scenario's machine has any damper (else no response is compared): a body's
 /// beta, or a damper on any spring set (the joints', a rail's).
 pub fn is_damped(scenario: &Scenario) -> bool {
-    use covalid_model::machine::BaseSide;
+    use covalid_model::machine::{BaseSide, BodyDamping, Dampers};
     scenario.params.machine.limbs.iter().any(|l| {
         let base = covalid_model::params::base_joint(l);
         let mut sets = vec![
@@ -98,12 +98,18 @@ pub fn is_damped(scenario: &Scenario) -> bool {
         if let BaseSide::Rail { rail, .. } = &l.base {
             sets.extend([&rail.translational, &rail.rotational]);
         }
-        l.body.stiffness_damping_s != 0.0
-            || sets.iter().any(|s| {
-                s.components
-                    .iter()
-                    .any(|c| c.damping.iter().any(|&d| d != 0.0))
+        let body = match l.body.damping {
+            BodyDamping::StiffnessProportional { beta_s } => beta_s != 0.0,
+            BodyDamping::Ratio { ratio, .. } => ratio != 0.0,
+        };
+        body || sets.iter().any(|s| {
+            s.components.iter().any(|c| match c.damping {
+                Dampers::PerAxis(d) => d.iter().any(|&d| d != 0.0),
+                Dampers::Ratio { ratio, .. } => {
+                    ratio != 0.0 && c.stiffness.iter().any(Option::is_some)
+                }
             })
+        })
     })
 }
 

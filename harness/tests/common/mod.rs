@@ -56,28 +56,44 @@ pub fn measure_into(dir: &Path, poses: &[&str], extra: &[&str]) -> (String, Stri
     (freqs, shapes)
 }
 
-/// Whether python3 runs and imports pyuff; when not, whether `test` may pass anyway (it may
-/// not under `COVALID_REQUIRE_PYUFF=1`, as `.ci/run` sets after installing pyuff: then it
-/// panics). A test that may pass prints a note saying it checked nothing.
+/// Whether python3 runs and imports pyuff (see [`peer_present`]).
 #[allow(dead_code)] // only the pyuff tests read universal files with pyuff
 pub fn pyuff_present(test: &str) -> bool {
+    peer_present(test, "pyuff", "pyuff==2.5.8")
+}
+
+/// Whether python3 runs and imports `module`, a peer program a test checks covalid against;
+/// when not, whether `test` may pass anyway. It may not under `COVALID_REQUIRE_PEERS=1` (or
+/// the older `COVALID_REQUIRE_PYUFF=1`), as `.ci/run` sets after installing the peers: then it
+/// panics. A test that may pass says on the terminal that it checked nothing: written to the
+/// process's stderr directly, past the test harness's capture, so that `cargo test` shows the
+/// skip even when the test passes.
+#[allow(dead_code)] // only the peer tests run python
+pub fn peer_present(test: &str, module: &str, pip: &str) -> bool {
+    use std::io::Write as _;
     let why = match Command::new("python3")
-        .args(["-c", "import pyuff; print(pyuff.__version__)"])
+        .args(["-c", &format!("import {module}")])
         .output()
     {
         Err(e) => format!("python3 cannot be run: {e}"),
         Ok(o) if !o.status.success() => format!(
-            "python3 cannot import pyuff: {}",
+            "python3 cannot import {module}: {}",
             String::from_utf8_lossy(&o.stderr).trim()
         ),
         Ok(_) => return true,
     };
-    if std::env::var("COVALID_REQUIRE_PYUFF").as_deref() == Ok("1") {
-        panic!("{why}; COVALID_REQUIRE_PYUFF=1 requires it (pip install pyuff==2.5.8)");
+    let required = ["COVALID_REQUIRE_PEERS", "COVALID_REQUIRE_PYUFF"]
+        .iter()
+        .any(|v| std::env::var(v).as_deref() == Ok("1"));
+    if required {
+        panic!("{why}; COVALID_REQUIRE_PEERS=1 requires it (pip install {pip})");
     }
-    eprintln!(
-        "note: {test} checked nothing: {why} (pip install pyuff==2.5.8 to run it; \
-         COVALID_REQUIRE_PYUFF=1 makes this a failure)"
+    let _ = std::io::stderr().write_all(
+        format!(
+            "\nSKIPPED {test}: it checked nothing: {why} (pip install {pip} to run it; \
+             COVALID_REQUIRE_PEERS=1 makes this a failure)\n"
+        )
+        .as_bytes(),
     );
     false
 }

@@ -1027,9 +1027,9 @@ mod tests {
         }
     }
 
-    /// The 3-PRS on the A3's r_p (vertical rails at r_b = 314 mm, research note §2.3) has the
-    /// A3's parasitic motion exactly (research note §2.2: its R-plane condition A_i . x_i = 0
-    /// is the A3's), to 1e-12; its carriages sit where the note's closed form puts them,
+    /// The 3-PRS on the A3's r_p (vertical rails at r_b = 314 mm, docs/machines.md, z3-3prs) has the
+    /// A3's parasitic motion exactly (docs/machines.md, "3-PRS kinematics": its R-plane condition A_i . x_i = 0
+    /// is the A3's), to 1e-12; its carriages sit where the closed form of docs/machines.md puts them,
     /// q_i = A_iz - sqrt(l^2 - (r_b - rho_i)^2) with rho_i = A_i . e_ri, to 1e-12; each link
     /// is L long and the carriage is on the base side.
     #[test]
@@ -1065,7 +1065,7 @@ mod tests {
         }
     }
 
-    /// Zoppi's closed forms (research note §1.3) at a pose e = (alpha, beta, h) of the Table 1
+    /// Zoppi's closed forms (docs/machines.md, "Exechon kinematics") at a pose e = (alpha, beta, h) of the Table 1
     /// machine with l12 = 0: the rotation R = Ry(alpha - pi/2) Rx(beta), the reference point
     /// OP, and the leg lengths q_A, q_B, q_C.
     struct Zoppi {
@@ -1171,8 +1171,8 @@ mod tests {
     /// normal) has sin alpha = 0.9661, cos alpha = 0.2584, sin beta = -0.5476, cos beta =
     /// 0.8367, h = 1.403, q_B = 1.492. Zoppi's forward map S(alpha, beta, h) = OP + R (hx, 0, hz)
     /// is solved for this S (Newton, from the printed values); the printed values agree with
-    /// the solution to their last digit (sines and cosines 1e-4, h and q_B 1.5e-3: the note
-    /// computes h = 1.404), and the twin at the solution's pose puts the tool point at S to
+    /// the solution to their last digit (sines and cosines 1e-4, h and q_B 1.5e-3: the forward
+    /// map gives h = 1.404), and the twin at the solution's pose puts the tool point at S to
     /// 1e-10 and leg B at Zoppi's q_B to 1e-11. Legs A and C differ from the Table (its l12 is
     /// not zero); they are held to Zoppi's formula with l12 = 0.
     #[test]
@@ -1339,8 +1339,8 @@ mod tests {
         assert!(matches!(e, TwinError::Unreachable { limb: 1, .. }), "{e}");
     }
 
-    /// A fixed platform joint on a U base (the Tricept's passive central leg, research note
-    /// §3) with three UPS legs: the central leg alone sets the pose (the UPS legs add no
+    /// A fixed platform joint on a U base (the Tricept's passive central leg, docs/machines.md,
+    /// "Tricept") with three UPS legs: the central leg alone sets the pose (the UPS legs add no
     /// constraint), so the platform never twists and A stays on the leg's line, which is
     /// vertical through the base centre at the reference configuration: with A at the base
     /// centre's vertical, the leg tilts with the platform and A moves on a sphere about B.

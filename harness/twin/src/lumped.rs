@@ -42,7 +42,10 @@ use nalgebra::{DMatrix, Matrix3, SMatrix, SymmetricEigen, Vector3};
 use crate::{
     TwinError,
     geometry::TwinGeometry,
-    section::{TwinSection, section, series, series_damping, shear_coefficients, shear_modulus_pa},
+    section::{
+        TwinSection, body_beta, section, series, series_damping, shear_coefficients,
+        shear_modulus_pa,
+    },
 };
 
 /// Stiffness of one spring axis.
@@ -406,7 +409,7 @@ pub fn build(
             mat.density_kg_per_m3,
         );
         let rho_a = rho * props.area_m2;
-        let beta = data.body.stiffness_damping_s;
+        let beta = body_beta(data.body.damping);
         let length = lp.length_m;
         let timoshenko = match theory {
             BeamTheory::EulerBernoulli => None,

@@ -16,7 +16,7 @@
 //! - G = E / (2 (1 + nu)), and the series rule of a spring set: per axis 1/k = sum of 1/k_c
 //!   over its components, an absent component freeing the axis (spec §7).
 
-use covalid_machine::{Material, Section, SpringSet};
+use covalid_machine::{BodyDamping, Dampers, Material, Section, SpringComponent, SpringSet};
 use rapier3d_f64::parry::mass_properties::MassProperties;
 use rapier3d_f64::prelude::Vector;
 
@@ -195,6 +195,27 @@ pub fn series(set: &SpringSet) -> [Option<f64>; 3] {
     })
 }
 
+/// One component's damper on `axis`, N·s/m or N·m·s/rad: the file's value, or from its damping
+/// ratio zeta at f: the damper whose loss factor w c / k is 2 zeta at f, c = zeta k / (pi f)
+/// (docs/machine-spec.md §7). 0 on a free axis.
+pub fn damper(c: &SpringComponent, axis: usize) -> f64 {
+    match (c.damping, c.stiffness[axis]) {
+        (Dampers::PerAxis(d), _) => d[axis],
+        (Dampers::Ratio { ratio, at_hz }, Some(k)) => ratio * k / (std::f64::consts::PI * at_hz),
+        (Dampers::Ratio { .. }, None) => 0.0,
+    }
+}
+
+/// A body's stiffness-proportional beta, s: the file's, or from its ratio zeta at f: a mode at
+/// w = 2 pi f of C = beta K has the ratio beta w / 2, so beta = zeta / (pi f)
+/// (docs/machine-spec.md §7).
+pub fn body_beta(damping: BodyDamping) -> f64 {
+    match damping {
+        BodyDamping::StiffnessProportional { beta_s } => beta_s,
+        BodyDamping::Ratio { ratio, at_hz } => ratio / (std::f64::consts::PI * at_hz),
+    }
+}
+
 /// The dampers of a spring set per axis, N·s/m or N·m·s/rad: each component a spring k_c
 /// with a damper c_c beside it, the chain one damper that dissipates what the components do
 /// under the force they share (F / k_c each): `c = (sum c_c / k_c^2) / (sum 1 / k_c)^2`
@@ -208,7 +229,7 @@ pub fn series_damping(set: &SpringSet) -> [f64; 3] {
                 return 0.0;
             };
             compliance += 1.0 / k;
-            dissipation += c.damping[axis] / (k * k);
+            dissipation += damper(c, axis) / (k * k);
         }
         if compliance == 0.0 {
             0.0
@@ -323,7 +344,7 @@ mod tests {
         let c = |x: Option<f64>, y: Option<f64>, z: Option<f64>| SpringComponent {
             name: String::new(),
             stiffness: [x, y, z],
-            damping: [0.0; 3],
+            damping: Dampers::PerAxis([0.0; 3]),
         };
         let three = SpringSet {
             components: vec![

@@ -1,13 +1,12 @@
 //! Machines for the twin's tests, written out as data: the A3 (the description crate's
-//! example), a 3-PRS head on the A3's main parameters (research note §2.3, the documented
+//! example), a 3-PRS head on the A3's main parameters (docs/machines.md, z3-3prs, the documented
 //! design "z3-a3-equivalent") and the Exechon of Zoppi, Zlatanov, Molfino 2010, Table 1
-//! (research note §1.3 to §1.5) with true U joints (l12 = 0). Only the geometry of the last two
-//! is published or derived; their springs and masses are the A3's, mapped as the research
-//! note proposes, so that the lumped twin has something to hold.
+//! (docs/machines.md, "Exechon kinematics") with true U joints (l12 = 0). Only the geometry of the last two
+//! is published or derived; their springs and masses are the A3's, mapped as docs/machines.md tells, so that the lumped twin has something to hold.
 
 use covalid_machine::{
-    BaseSide, Carriage, Joint, JointKind, Machine, Pose, Rail, Slide, SpringComponent, SpringSet,
-    examples::a3_prototype,
+    BaseSide, Carriage, Dampers, Joint, JointKind, Machine, Pose, Rail, Slide, SpringComponent,
+    SpringSet, examples::a3_prototype,
 };
 use nalgebra::Vector3;
 
@@ -30,7 +29,7 @@ fn springs(x: f64, y: f64, z: f64) -> SpringSet {
         components: vec![SpringComponent {
             name: String::new(),
             stiffness: [Some(x), Some(y), Some(z)],
-            damping: [0.0; 3],
+            damping: Dampers::PerAxis([0.0; 3]),
         }],
     }
 }
@@ -48,7 +47,7 @@ pub fn joint(kind: JointKind, point: Vector3<f64>, axis: Option<Vector3<f64>>) -
     }
 }
 
-/// The 3-PRS head on the A3's main parameters (research note §2.3): vertical rails in the
+/// The 3-PRS head on the A3's main parameters (docs/machines.md, z3-3prs): vertical rails in the
 /// radial planes at r_b = 314 mm, the R joint on the carriage tangential, a fixed-length link
 /// of sqrt(775^2 + 64^2) mm (so that at home, z = 775 mm, the carriage sits at q = 0, the A3's
 /// R-joint height), the A3's S joint, body section and platform. The carriage: 60 kg with an
@@ -87,13 +86,13 @@ pub const ZOPPI_TABLE_1: [f64; 10] = [
     -0.4434, 0.3455, 0.7798, -0.1523, 0.1324, 0.2523, 0.04, 0.023, -0.2, 0.2828,
 ];
 
-/// The Exechon of Zoppi's Table 1 (research note §1.2, §1.3), limbs in the order A, B, C, all
+/// The Exechon of Zoppi's Table 1 (docs/machines.md, "Exechon kinematics"), limbs in the order A, B, C, all
 /// at placement angle 0 (the points are written in Zoppi's frames O ib jb kb and P i j k):
 /// legs A and C a base U at (0, d_L, 0) whose first axes are the common line along jb, sliding,
 /// and a platform R at (0, p_L, h_L) along the platform's i; leg B a base S at (d_B, 0, 0),
 /// sliding, and a platform R at (p_B, 0, 0) along the platform's j. True U joints: Zoppi's
 /// offsets l12 (0.1023, 0.1523) are not representable and are set to 0, which changes neither
-/// the motion pattern nor leg B (research note §1.5). Body length 2.5 m (Table 2's longest leg
+/// the motion pattern nor leg B (docs/machines.md, "Exechon kinematics"). Body length 2.5 m (Table 2's longest leg
 /// is 1.837 m). The tool point S = (hx, 0, hz).
 pub fn exechon() -> Machine {
     let [d_a, d_b, d_c, p_a, p_b, p_c, h_a, h_c, hz, hx] = ZOPPI_TABLE_1;
@@ -140,7 +139,7 @@ fn components(values: &[(&str, [f64; 3])], unit: f64) -> SpringSet {
             .map(|(name, k)| SpringComponent {
                 name: name.to_string(),
                 stiffness: k.map(|k| Some(k * unit)),
-                damping: [0.0; 3],
+                damping: Dampers::PerAxis([0.0; 3]),
             })
             .collect(),
     }
@@ -152,7 +151,7 @@ fn partial(k: [Option<f64>; 3], unit: f64) -> SpringSet {
         components: vec![SpringComponent {
             name: String::new(),
             stiffness: k.map(|k| k.map(|k| k * unit)),
-            damping: [0.0; 3],
+            damping: Dampers::PerAxis([0.0; 3]),
         }],
     }
 }

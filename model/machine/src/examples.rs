@@ -6,8 +6,8 @@
 use nalgebra::Vector3;
 
 use crate::{
-    BaseSide, Body, Joint, JointKind, Limb, Machine, Material, Platform, Section, Slide,
-    SpringComponent, SpringSet, Station, StationMass,
+    BaseSide, Body, BodyDamping, Dampers, Joint, JointKind, Limb, Machine, Material, Platform,
+    Section, Slide, SpringComponent, SpringSet, Station, StationMass,
 };
 
 /// N/um to N/m.
@@ -26,11 +26,13 @@ const DAMPING_AT_HZ: f64 = 100.0;
 const BODY_DAMPING_RATIO: f64 = 0.002;
 
 fn xyz(name: &str, x: f64, y: f64, z: f64, unit: f64) -> SpringComponent {
-    let c = |k: f64| 2.0 * JOINT_DAMPING_RATIO * k / (2.0 * std::f64::consts::PI * DAMPING_AT_HZ);
     SpringComponent {
         name: name.to_string(),
         stiffness: [Some(x * unit), Some(y * unit), Some(z * unit)],
-        damping: [c(x * unit), c(y * unit), c(z * unit)],
+        damping: Dampers::Ratio {
+            ratio: JOINT_DAMPING_RATIO,
+            at_hz: DAMPING_AT_HZ,
+        },
     }
 }
 
@@ -73,8 +75,10 @@ pub fn a3_prototype() -> Machine {
                 poisson_ratio: 0.3,
                 density_kg_per_m3: 7850.0,
             },
-            stiffness_damping_s: 2.0 * BODY_DAMPING_RATIO
-                / (2.0 * std::f64::consts::PI * DAMPING_AT_HZ),
+            damping: BodyDamping::Ratio {
+                ratio: BODY_DAMPING_RATIO,
+                at_hz: DAMPING_AT_HZ,
+            },
         },
         platform_joint: Joint {
             kind: JointKind::S,

@@ -183,9 +183,45 @@ pub struct SpringComponent {
     pub name: String,
     /// Stiffness along or about x, y, z: N/m or N·m/rad; `None` frees the axis.
     pub stiffness: [Option<f64>; 3],
-    /// A viscous damper beside each axis' spring: N·s/m or N·m·s/rad; 0 for none (and on a
-    /// free axis). docs/machine-spec.md §7 gives the series rule that combines components.
-    pub damping: [f64; 3],
+    /// The viscous dampers beside its springs, as the scenario gives them (docs/machine-spec.md
+    /// §7 gives the conversion of a ratio and the series rule that combines components; each
+    /// model applies both with its own code).
+    pub damping: Dampers,
+}
+
+/// The viscous dampers beside one spring component's springs, in the form the scenario gives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Dampers {
+    /// A damper per axis x, y, z: N·s/m along, N·m·s/rad about; 0 for none (and on a free
+    /// axis).
+    PerAxis([f64; 3]),
+    /// A damping ratio zeta at a frequency f for every held axis of the component: the damper
+    /// c = 2 zeta k / (2 pi f), whose loss factor omega c / k is 2 zeta at f (§7).
+    Ratio {
+        /// zeta, from 0 to 1.
+        ratio: f64,
+        /// f, Hz.
+        at_hz: f64,
+    },
+}
+
+/// A body's stiffness-proportional damping (its beam's C = beta K), in the form the scenario
+/// gives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BodyDamping {
+    /// beta, s; 0 for none.
+    StiffnessProportional {
+        /// beta, s.
+        beta_s: f64,
+    },
+    /// A damping ratio zeta at a frequency f: beta = 2 zeta / (2 pi f), the ratio a
+    /// stiffness-proportional mode at f then has (§7).
+    Ratio {
+        /// zeta, from 0 to 1.
+        ratio: f64,
+        /// f, Hz.
+        at_hz: f64,
+    },
 }
 
 /// The body of a limb (§5).
@@ -197,9 +233,8 @@ pub struct Body {
     pub section: Section,
     /// Its material.
     pub material: Material,
-    /// Stiffness-proportional damping of the body, beta: its beam's damping is beta times its
-    /// stiffness, s; 0 for none.
-    pub stiffness_damping_s: f64,
+    /// Its stiffness-proportional damping (the beam's C = beta K).
+    pub damping: BodyDamping,
 }
 
 /// A body's cross-section; its width lies along the limb frame's x.

@@ -11,8 +11,8 @@
 use covalid_model::{
     Assembly, Params, Pose,
     machine::{
-        BaseSide, Body, Carriage, Joint, JointKind, Limb, Machine, Material, Platform, Rail,
-        Section, Slide, SpringComponent, SpringSet, Station, StationMass,
+        BaseSide, Body, BodyDamping, Carriage, Dampers, Joint, JointKind, Limb, Machine, Material,
+        Platform, Rail, Section, Slide, SpringComponent, SpringSet, Station, StationMass,
     },
 };
 use nalgebra::{DVector, Matrix3, Rotation3, Vector3};
@@ -146,15 +146,11 @@ pub fn damp(p: &Params, zeta: f64, at_hz: f64, body_beta: f64) -> Params {
     let mut q = p.clone();
     let damp_set = |set: &mut SpringSet| {
         for c in &mut set.components {
-            for (k, d) in c.stiffness.iter().zip(c.damping.iter_mut()) {
-                *d = k.map_or(0.0, |k| {
-                    2.0 * zeta * k / (2.0 * std::f64::consts::PI * at_hz)
-                });
-            }
+            c.damping = Dampers::Ratio { ratio: zeta, at_hz };
         }
     };
     for limb in &mut q.machine.limbs {
-        limb.body.stiffness_damping_s = body_beta;
+        limb.body.damping = BodyDamping::StiffnessProportional { beta_s: body_beta };
         damp_set(&mut limb.platform_joint.translational);
         damp_set(&mut limb.platform_joint.rotational);
         let joint = base_joint_mut(limb);
@@ -199,7 +195,7 @@ fn xyz(name: &str, k: [Option<f64>; 3], unit: f64) -> SpringComponent {
     SpringComponent {
         name: name.into(),
         stiffness: k.map(|v| v.map(|v| v * unit)),
-        damping: [0.0; 3],
+        damping: Dampers::PerAxis([0.0; 3]),
     }
 }
 
@@ -237,7 +233,7 @@ fn a3_body(length_m: f64) -> Body {
             poisson_ratio: 0.3,
             density_kg_per_m3: 7850.0,
         },
-        stiffness_damping_s: 0.0,
+        damping: BodyDamping::StiffnessProportional { beta_s: 0.0 },
     }
 }
 
@@ -252,7 +248,7 @@ fn a3_platform_body() -> Platform {
     }
 }
 
-/// Rail radius of the 3-PRS, m: the A3's r_b (research note §2.3).
+/// Rail radius of the 3-PRS, m: the A3's r_b (docs/machines.md, z3-3prs).
 pub const PRS_RB: f64 = 314.0 * MM;
 /// Platform radius of the 3-PRS, m: the A3's r_p.
 pub const PRS_RP: f64 = 250.0 * MM;
@@ -262,8 +258,8 @@ pub const PRS_LINK: f64 = 777.6 * MM;
 /// Carriage mass of the 3-PRS, kg (the brief's 40 kg).
 pub const PRS_CARRIAGE_KG: f64 = 40.0;
 
-/// A 3-PRS head of the Sprint Z3 family built on the A3's main parameters (research note
-/// §2.2 and §2.3, every value a documented design, not data): three vertical rails at radius
+/// A 3-PRS head of the Sprint Z3 family built on the A3's main parameters (docs/machines.md,
+/// "3-PRS kinematics" and z3-3prs, every value a documented design, not data): three vertical rails at radius
 /// 314 mm along the placement frame's z, at the A3's angles -90, 30, 150 deg; on each a
 /// carriage of 40 kg with principal inertia (0.8, 0.6, 0.4) kg m^2 in the rail frame; on the
 /// carriage an R joint with a tangential axis; a 777.6 mm link of the A3's section and steel;
@@ -280,7 +276,7 @@ pub const PRS_CARRIAGE_KG: f64 = 40.0;
 ///
 /// Masses: S joint 14.61 kg at the link's front node (A3 m_s); R joint and nut 52.91 kg at its
 /// rear node, so that carriage and R joint carry the A3's m_r = 92.91 kg together; the
-/// platform as the A3's. Rail stroke [-175, 175] mm (the note's choice).
+/// platform as the A3's. Rail stroke [-175, 175] mm (a choice, docs/machines.md).
 pub fn three_prs() -> Machine {
     let limb = |angle_deg: f64| Limb {
         angle_rad: angle_deg.to_radians(),
@@ -330,7 +326,7 @@ pub fn three_prs() -> Machine {
     }
 }
 
-/// The 3-PRS carriage height in closed form (research note §2.2): with rho_i = A_i . e_ri the
+/// The 3-PRS carriage height in closed form (docs/machines.md, "3-PRS kinematics"): with rho_i = A_i . e_ri the
 /// platform joint's radial coordinate, q_i = A_iz - sqrt(l^2 - (r_b - rho_i)^2) (the carriage
 /// on the base side of the platform). `a` is A_i, `limb` 0-based.
 pub fn prs_carriage_height(a: &Vector3<f64>, limb: usize) -> f64 {
@@ -339,7 +335,7 @@ pub fn prs_carriage_height(a: &Vector3<f64>, limb: usize) -> f64 {
     a.z - (PRS_LINK * PRS_LINK - (PRS_RB - rho).powi(2)).sqrt()
 }
 
-/// An Exechon-like 2UPR-SPR (research note §1.2, §1.3 and the documented design of §1.7,
+/// An Exechon-like 2UPR-SPR (docs/machines.md, "Exechon kinematics" and its exechon-2upr-spr table,
 /// every value a documented design, not data), written with placement angle 0 and explicit
 /// coordinates in the base and platform frames (the two coincide at home: Zoppi's i_b, j_b,
 /// k_b with j_b along the common U axis):
