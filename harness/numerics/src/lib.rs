@@ -7,8 +7,11 @@
 //! - [`signal`]: windowed spectra by FFT, peaks, ESPRIT free-decay poles;
 //! - [`correlation`]: MAC in a weighted inner product, principal angles, Kuhn-Munkres pairing;
 //! - [`frf`]: FRFs compared on common lines (FRAC, CSAC, CSF) and their peaks with half-power
-//!   damping.
+//!   damping;
+//! - [`doe`]: design studies: Sobol', Latin hypercube and grid designs, parameter laws,
+//!   Saltelli's design and Sobol' sensitivity indices with bootstrap intervals.
 
 pub mod correlation;
+pub mod doe;
 pub mod frf;
 pub mod signal;
