@@ -16,6 +16,8 @@
 //! - [`maps`]: work-plane maps and design sweeps, reach marks, their figures and plots;
 //! - [`record`]: the Rerun recordings;
 //! - [`report`]: every JSON output's types (with their schemas) and the other file exports;
+//! - [`study`]: design studies: designs of experiments over scenario fields, evaluated whole
+//!   or in shards, Parquet results, Sobol' indices;
 //! - [`cli`]: the command line, a file a subcommand: it parses, calls the capabilities and
 //!   prints; [`failure::Failure`] tells the user's input from the program's failure.
 
@@ -28,6 +30,7 @@ pub mod maps;
 pub mod record;
 pub mod report;
 pub mod scenario;
+pub mod study;
 pub mod verification;
 
 /// The generic numerics the harness shares with the twin (spectra, ESPRIT, MAC, pairing).

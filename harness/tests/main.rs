@@ -21,6 +21,7 @@ mod scenario_fuzz;
 mod scenarios;
 mod schemas;
 mod sensitivity;
+mod study;
 mod tidy;
 mod uff58_pyuff;
 mod uff_pyuff;

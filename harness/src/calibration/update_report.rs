@@ -19,7 +19,7 @@ use crate::{
         },
     },
     scenario::Scenario,
-    scenario::fields::field,
+    scenario::fields::{self, field},
 };
 
 fn residuals(r: &[Residual]) -> Vec<ResidualReport> {
@@ -477,22 +477,7 @@ pub fn updated_text(
     for (i, p) in o.priors.iter().enumerate() {
         let f = field(&scenario.fields, p.parameter)
             .with_context(|| format!("{:?} is not a field of the scenario", p.parameter))?;
-        // A limb's copy of a shared value (limbs.N.* not in the file) gets a table of its own;
-        // a component of an array field (`...[k]`) is set in its array.
-        let (path, index) = match f.path.split_once('[') {
-            Some((head, tail)) => (head, tail.trim_end_matches(']').parse::<usize>().ok()),
-            None => (f.path.as_str(), None),
-        };
-        let keys: Vec<&str> = path.split('.').collect();
-        let mut item = doc.as_item_mut();
-        for k in &keys {
-            item = &mut item[*k];
-        }
-        if let Some(k) = index {
-            item = item
-                .get_mut(k)
-                .with_context(|| format!("{} is not in the scenario's text", f.path))?;
-        }
+        let item = fields::item_mut(&mut doc, f).map_err(|e| anyhow::anyhow!(e))?;
         let value = in_unit(o.posterior[i], f.si_per_unit);
         let mut v = toml_edit::Value::from(value);
         v.decor_mut().set_suffix(format!(

@@ -153,10 +153,15 @@ pub(super) fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool, Failure> {
 
 /// A progress bar on stderr (drawn only when stderr is a terminal).
 pub(super) fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
+    progress_bar_of(len, what, "poses")
+}
+
+/// A progress bar on stderr counting `unit` (drawn only when stderr is a terminal).
+pub(super) fn progress_bar_of(len: u64, what: &str, unit: &str) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(len);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{msg} [{bar:40}] {pos}/{len} poses, {elapsed} (eta {eta})",
-    ) {
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "{{msg}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{elapsed}} (eta {{eta}})"
+    )) {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.set_message(what.to_string());

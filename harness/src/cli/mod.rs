@@ -17,6 +17,7 @@ mod record_args;
 mod rows;
 pub mod run;
 mod sensitivity;
+mod study;
 mod sweep;
 mod update;
 
@@ -100,6 +101,9 @@ enum Command {
     Measure(measure::MeasureArgs),
     /// A scenario of the form before machine descriptions, written in the machine form.
     Convert(convert::ConvertArgs),
+    /// A design study: many variants of a scenario by a design of experiments, their outputs
+    /// and Sobol' indices, whole or in shards (`study merge DIR` joins the shards).
+    Study(study::StudyArgs),
 }
 
 /// Run the command line; the process's exit code.
@@ -121,6 +125,7 @@ pub fn main() -> ExitCode {
         Some(Command::Update(args)) => update::run(&args),
         Some(Command::Measure(args)) => measure::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
+        Some(Command::Study(args)) => study::run(&args),
         None => run::run(&run::RunArgs::default()),
     };
     match result {

@@ -85,7 +85,8 @@ pub fn refuse_existing<'a>(
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
-fn register_font() {
+/// Register the bundled font once (every figure's text is set in it).
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The bytes are a valid TrueType font (checked by every plot test); if a corrupted
@@ -94,7 +95,8 @@ fn register_font() {
     });
 }
 
-fn font(size: f64) -> TextStyle<'static> {
+/// The bundled font at `size` px, black.
+pub(crate) fn font(size: f64) -> TextStyle<'static> {
     (FAMILY, size).into_font().color(&BLACK)
 }
 

@@ -666,3 +666,17 @@ pub fn check_path(path: &Path, force: bool) -> Result<(), String> {
     }
     Ok(())
 }
+
+/// A design study's figures (each output against each parameter, and the indices' estimates
+/// against the parameter's number) as line plots under `study/`, in a new .rrd at `path`.
+pub fn record_study_file(
+    path: &Path,
+    recording_name: &str,
+    figs: &[crate::maps::figures::SweepFigure],
+) -> anyhow::Result<()> {
+    let rec = open(&Sink::File(path.to_path_buf()), recording_name)?;
+    record_line_plots(&rec, "study", figs)?;
+    rec.flush_blocking()
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
+    Ok(())
+}

@@ -15,6 +15,7 @@ pub mod map;
 pub mod modes;
 pub mod run;
 pub mod sensitivity;
+pub mod study;
 pub mod sweep;
 pub mod update;
 pub mod verdict;
@@ -102,6 +103,11 @@ pub fn schemas() -> Vec<(&'static str, schemars::Schema)> {
         ),
         ("lobes", schemars::schema_for!(lobes::LobesReport)),
         ("lobes-map", schemars::schema_for!(lobes::LobesMapReport)),
+        ("study", schemars::schema_for!(study::StudyReport)),
+        (
+            "study-shard",
+            schemars::schema_for!(study::StudyShardReport),
+        ),
         (
             "golden",
             schemars::schema_for!(crate::verification::golden::Golden),

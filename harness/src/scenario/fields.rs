@@ -71,3 +71,35 @@ pub fn joint_stiffnesses(fields: &[Field]) -> Vec<Parameter> {
         .map(|f| f.parameter)
         .collect()
 }
+
+/// The item of `field` in a scenario's TOML document, to be set: the key its path names (a
+/// limb's copy of a shared value, `limbs.N.*` not in the file, gets a table of its own; a
+/// component of an array field, `...[k]`, is its array's entry). Used by `update --out` and
+/// by design studies, which write a value in the field's file unit there.
+pub fn item_mut<'a>(
+    doc: &'a mut toml_edit::DocumentMut,
+    field: &Field,
+) -> Result<&'a mut toml_edit::Item, String> {
+    let (path, index) = match field.path.split_once('[') {
+        Some((head, tail)) => (head, tail.trim_end_matches(']').parse::<usize>().ok()),
+        None => (field.path.as_str(), None),
+    };
+    let mut item = doc.as_item_mut();
+    for k in path.split('.') {
+        // Indexing creates a missing key as a table; a key that holds a value cannot be
+        // indexed (toml_edit would panic), which no catalogue path asks but is refused anyway.
+        if !(item.is_none() || item.is_table_like()) {
+            return Err(format!(
+                "{}: '{k}' is reached through a value, not a table, in the scenario's text",
+                field.path
+            ));
+        }
+        item = &mut item[k];
+    }
+    if let Some(k) = index {
+        item = item
+            .get_mut(k)
+            .ok_or_else(|| format!("{} is not in the scenario's text", field.path))?;
+    }
+    Ok(item)
+}

@@ -1,0 +1,273 @@
+//! `covalid study STUDY.toml` and `covalid study merge DIR`: parse the flags, resolve the
+//! shard (flags, Slurm's or Kubernetes' array index), call [`crate::study`] and print.
+
+use std::{fmt::Write as _, path::PathBuf, process::ExitCode};
+
+use super::{Failure, emit, emit_json, map::pool, map::progress_bar_of};
+use crate::maps::workplane::fresh_output_dir;
+use crate::report::study::{StudyReport, StudyShardReport};
+use crate::study::{self, StudyError};
+
+#[derive(Debug, Clone, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct StudyArgs {
+    #[command(subcommand)]
+    pub action: Option<StudyAction>,
+    /// The study file (TOML): the scenario, the parameters and their laws, the sampling and
+    /// the outputs (README, "covalid study").
+    #[arg(required = true, value_name = "STUDY.toml")]
+    pub study: Option<PathBuf>,
+    /// Output folder [default: a fresh logs/<study>-study; a shard needs it].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print the summary (or a shard's report) as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Evaluate only shard I (0-based) of --of N [default: SLURM_ARRAY_TASK_ID, or
+    /// JOB_COMPLETION_INDEX, when set].
+    #[arg(long, value_name = "I")]
+    pub shard: Option<usize>,
+    /// The number of shards [default with Slurm: SLURM_ARRAY_TASK_COUNT].
+    #[arg(long, value_name = "N")]
+    pub of: Option<usize>,
+    /// Replace files that exist (a shard's part, the results); without it they are kept.
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads [default: one per core].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// Make no recording (study.rrd).
+    #[arg(long)]
+    pub no_rrd: bool,
+}
+
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum StudyAction {
+    /// Merge a folder of shards' parts into the whole study's results, summary and figures.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct MergeArgs {
+    /// The folder holding part-I-of-N.parquet for every I below N.
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Replace merged files that exist.
+    #[arg(long)]
+    pub force: bool,
+    /// Make no recording (study.rrd).
+    #[arg(long)]
+    pub no_rrd: bool,
+}
+
+fn failure(e: StudyError) -> Failure {
+    match e {
+        StudyError::Input(m) => Failure::input(anyhow::anyhow!(m)),
+        StudyError::Internal(m) => Failure::internal(anyhow::anyhow!(m)),
+    }
+}
+
+pub fn run(args: &StudyArgs) -> Result<ExitCode, Failure> {
+    if let Some(StudyAction::Merge(m)) = &args.action {
+        return merge(m);
+    }
+    let Some(path) = &args.study else {
+        return Err(Failure::input(anyhow::anyhow!(
+            "a study file is needed: covalid study STUDY.toml, or covalid study merge DIR"
+        )));
+    };
+    let study = study::load(path).map_err(failure)?;
+    let shard =
+        study::resolve_shard(args.shard, args.of, |k| std::env::var(k).ok()).map_err(failure)?;
+    // Draw the design before any work: a law that draws outside the field's range is
+    // refused here, not after the first shard ran.
+    study::design::draw(&study).map_err(failure)?;
+    let pool = pool(args.threads)?;
+    let threads = pool.current_num_threads();
+    match shard {
+        Some(shard) => {
+            let dir = args.out.clone().ok_or_else(|| {
+                Failure::input(anyhow::anyhow!(
+                    "shard {} of {}: --out DIR is needed: every shard of a study writes its \
+                     part into the same folder, which `covalid study merge DIR` reads",
+                    shard.index,
+                    shard.count
+                ))
+            })?;
+            let range = shard.rows(study.rows(), study.group_len());
+            let bar = progress_bar_of(
+                range.len() as u64,
+                &format!("{} shard {}/{}", study.raw.name, shard.index, shard.count),
+                "designs",
+            );
+            let r = pool
+                .install(|| study::run_shard(&study, shard, &dir, args.force, &|| bar.inc(1)))
+                .map_err(failure)?;
+            bar.finish_and_clear();
+            if args.json {
+                emit_json(&r)?;
+            } else {
+                emit(&shard_text(&r, threads))?;
+            }
+        }
+        None => {
+            let dir = args
+                .out
+                .clone()
+                .unwrap_or_else(|| fresh_output_dir(&format!("{}-study", study.raw.name)));
+            let record = !args.no_rrd;
+            study::prepare(&dir, &study::planned_files(&study, record), args.force)
+                .map_err(failure)?;
+            let bar = progress_bar_of(study.rows() as u64, &study.raw.name, "designs");
+            let r = pool
+                .install(|| study::run_whole(&study, &dir, args.force, record, &|| bar.inc(1)))
+                .map_err(failure)?;
+            bar.finish_and_clear();
+            if args.json {
+                emit_json(&r)?;
+            } else {
+                emit(&summary_text(&r, &dir, Some(threads)))?;
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn merge(m: &MergeArgs) -> Result<ExitCode, Failure> {
+    let r = study::merge(&m.dir, m.force, !m.no_rrd).map_err(failure)?;
+    if m.json {
+        emit_json(&r)?;
+    } else {
+        emit(&summary_text(&r, &m.dir, None))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn shard_text(r: &StudyShardReport, threads: usize) -> String {
+    if r.skipped {
+        return format!(
+            "study {} shard {} of {}: {} exists, kept (pass --force to compute it again)\n",
+            r.study, r.shard, r.of, r.part
+        );
+    }
+    format!(
+        "study {} shard {} of {}: designs {}..{} ({}): {} ok, {} refused, {} failed in {:.2} s, \
+         {:.2} designs/s ({threads} threads)\npart: {}\n",
+        r.study,
+        r.shard,
+        r.of,
+        r.rows[0],
+        r.rows[1],
+        r.designs,
+        r.ok,
+        r.refused,
+        r.failed,
+        r.elapsed_s,
+        r.designs_per_second,
+        r.part
+    )
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".to_string(), |x| format!("{x:.6}"))
+}
+
+fn summary_text(r: &StudyReport, dir: &std::path::Path, threads: Option<usize>) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "study {} ({}, {}): {} designs by {}{} over {} parameter(s), seed {}",
+        r.study,
+        r.scenario,
+        r.machine.topology,
+        r.designs,
+        r.sampling.method,
+        r.sampling
+            .base_points
+            .map_or_else(String::new, |n| format!(" ({n} base points)")),
+        r.parameters.len(),
+        r.sampling.seed
+    );
+    let _ = writeln!(
+        s,
+        "{} ok, {} refused, {} failed; {:.2} s of evaluation{}: {:.2} designs/s{}",
+        r.ok,
+        r.refused,
+        r.failed,
+        r.evaluation_s,
+        if r.shards > 1 {
+            format!(" summed over {} shards", r.shards)
+        } else {
+            String::new()
+        },
+        r.designs_per_second,
+        threads.map_or_else(String::new, |t| format!(" ({t} threads)"))
+    );
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "{:<32} {:>6} {:>8} {:>16} {:>16} {:>16}",
+        "output", "unit", "computed", "min", "mean", "max"
+    );
+    for o in &r.outputs {
+        let _ = writeln!(
+            s,
+            "{:<32} {:>6} {:>8} {:>16} {:>16} {:>16}",
+            o.name,
+            o.unit,
+            o.computed,
+            opt(o.min),
+            opt(o.mean),
+            opt(o.max)
+        );
+    }
+    if let (Some(sobol), Some(details)) = (&r.sobol, &r.sobol_details) {
+        let level = 100.0 * r.sampling.confidence.unwrap_or(0.95);
+        for (name, d) in details {
+            let _ = writeln!(s);
+            match sobol.get(name) {
+                Some(per) => {
+                    let _ = writeln!(
+                        s,
+                        "Sobol' indices of {name} ({} base points, {} dropped; {level:.0} % bootstrap intervals; dimensionless)",
+                        d.groups_used, d.groups_dropped
+                    );
+                    let _ = writeln!(
+                        s,
+                        "{:<60} {:>28} {:>28}",
+                        "parameter", "first-order S_i [low, high]", "total ST_i [low, high]"
+                    );
+                    for (field, ix) in per {
+                        let f = |v: [Option<f64>; 3]| {
+                            let g = |x: Option<f64>| {
+                                x.map_or_else(|| "-".into(), |x| format!("{x:.3}"))
+                            };
+                            format!("{} [{}, {}]", g(v[0]), g(v[1]), g(v[2]))
+                        };
+                        let _ =
+                            writeln!(s, "{:<60} {:>28} {:>28}", field, f(ix.first), f(ix.total));
+                    }
+                }
+                None => {
+                    let _ = writeln!(
+                        s,
+                        "Sobol' indices of {name}: none ({})",
+                        d.undefined.as_deref().unwrap_or("undefined")
+                    );
+                }
+            }
+        }
+    }
+    if !r.not_ok.is_empty() {
+        let _ = writeln!(s);
+        for n in &r.not_ok {
+            let _ = writeln!(s, "design {} {}: {}", n.index, n.status, n.reason);
+        }
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "files in {}: {}", dir.display(), r.files.join(", "));
+    s
+}
