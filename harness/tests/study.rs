@@ -99,8 +99,8 @@ fn example_study_writes_results_with_units() {
         .find(|o| o["name"] == "f1min_hz")
         .unwrap();
     assert_eq!(f1["unit"], "Hz");
-    // The prototype's f1min over its plane is 49 to 64 Hz for these sections (README); a
-    // wider band only guards against a unit slip (rad/s, kHz).
+    // These designs' f1min lies between 44.8 and 67.9 Hz (measured; the prototype's is
+    // 63.2 Hz); the band only guards against a unit slip (rad/s, kHz).
     let (lo, hi) = (f1["min"].as_f64().unwrap(), f1["max"].as_f64().unwrap());
     assert!(lo > 20.0 && hi < 150.0 && lo < hi, "{lo} {hi}");
     for f in r["files"].as_array().unwrap() {
@@ -454,10 +454,11 @@ fn merge_refuses_missing_duplicated_and_foreign_parts() {
 /// sensitivity`) and sigma_i = the uniform law's std, (max - min) / sqrt(12),
 /// S_i = (g_i sigma_i)^2 / sum_j (g_j sigma_j)^2, and ST_i = S_i.
 ///
-/// 256 base points of 3 parameters (1280 eigen-solutions at one pose). The tolerance, 0.03
-/// absolute, is the estimators' error at this N for an additive model, measured on this very
-/// study as at most (see the README, "covalid study") and doubled; the bootstrap interval of
-/// every index must also hold the predicted value.
+/// 256 base points of 3 parameters (1280 eigen-solutions at one pose). Measured here: every
+/// index within 0.0052 of its prediction. The tolerance, 0.03 absolute, is six times that,
+/// and still fails a slope 7 % off for either leading parameter (0.49 of the variance each:
+/// a slope 1.07 times the true one moves its predicted index by 0.034); the bootstrap
+/// interval of every index must also hold the predicted value.
 #[test]
 fn sobol_indices_agree_with_local_sensitivities_at_small_ranges() {
     let logs = tempfile::tempdir().unwrap();

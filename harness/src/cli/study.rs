@@ -240,7 +240,12 @@ fn summary_text(r: &StudyReport, dir: &std::path::Path, threads: Option<usize>) 
                         "{:<60} {:>28} {:>28}",
                         "parameter", "first-order S_i [low, high]", "total ST_i [low, high]"
                     );
-                    for (field, ix) in per {
+                    // The study's order of parameters, not the map's alphabetical one.
+                    for (field, ix) in r
+                        .parameters
+                        .iter()
+                        .filter_map(|p| per.get(&p.field).map(|ix| (&p.field, ix)))
+                    {
                         let f = |v: [Option<f64>; 3]| {
                             let g = |x: Option<f64>| {
                                 x.map_or_else(|| "-".into(), |x| format!("{x:.3}"))

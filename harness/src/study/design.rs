@@ -91,6 +91,10 @@ pub fn design_scenario(study: &Study, row: &[f64]) -> Result<Scenario, String> {
     scenario::parse(&text, study.scenario.source.clone()).map_err(|e| e.to_string())
 }
 
+/// The most shards: a study's most rows ([`super::spec::MAX_ROWS`]), so that every shard can
+/// hold a design (and a block's bounds stay far from overflowing).
+pub const MAX_SHARDS: usize = super::spec::MAX_ROWS;
+
 /// Which shard of how many.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
@@ -103,9 +107,9 @@ pub struct Shard {
 impl Shard {
     /// Check index < count and count >= 1; `what` says where they came from.
     pub fn new(index: usize, count: usize, what: &str) -> Result<Self, StudyError> {
-        if count == 0 {
+        if count == 0 || count > MAX_SHARDS {
             return Err(StudyError::Input(format!(
-                "{what}: a count of 0 shards: not allowed: at least 1"
+                "{what}: a count of {count} shards: not allowed: from 1 to {MAX_SHARDS}"
             )));
         }
         if index >= count {

@@ -369,6 +369,7 @@ pub fn read_parts(dir: &Path) -> Result<(Study, String, Vec<DesignRow>, usize, f
             parts[0].1.display()
         )));
     }
+    Shard::new(0, count, &format!("{}", parts[0].1.display()))?;
     let mut by_index: BTreeMap<usize, &PathBuf> = BTreeMap::new();
     for ((i, _), p) in &parts {
         if *i >= count {

@@ -97,7 +97,8 @@ pub fn indices_png(
         .flat_map(|p| [p.first[2], p.total[2], p.first[0], p.total[0]])
         .filter(|v| v.is_finite())
         .fold(1.0f64, f64::max)
-        * 1.05;
+        // Indices on one scale from 0 to 1 (and a whisker above), with room for the legend.
+        * 1.15;
     let lo = e
         .parameters
         .iter()

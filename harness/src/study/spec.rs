@@ -785,3 +785,33 @@ impl Study {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const STUDY: &str = "name = \"s\"\nscenario = \"a3-prototype\"\n[sampling]\nmethod = \"sobol\"\n\
+        designs = 4\nseed = 1\n[[parameters]]\nfield = \"limb.section.w1_mm\"\nmin = 205.0\n\
+        max = 260.0\n[outputs]\nf1min = true\n";
+
+    /// The hash is of the content: comments, spacing and the order of keys do not move it;
+    /// a value, the scenario's text and the covalid version do.
+    #[test]
+    fn the_hash_follows_the_content_not_the_layout() {
+        let p = Path::new("s.toml");
+        let raw = parse_raw(STUDY, p).unwrap();
+        let h = study_hash(&raw, "scenario", "0.1.0");
+        let relaid = "# a comment\nscenario = \"a3-prototype\"   # built in\nname = \"s\"\n\
+            [outputs]\nf1min = true\n[sampling]\nseed = 1\ndesigns = 4\nmethod = \"sobol\"\n\
+            [[parameters]]\nmax = 260.0\nmin = 205.0\nfield = \"limb.section.w1_mm\"\n";
+        assert_eq!(
+            study_hash(&parse_raw(relaid, p).unwrap(), "scenario", "0.1.0"),
+            h
+        );
+        let seed2 = parse_raw(&STUDY.replace("seed = 1", "seed = 2"), p).unwrap();
+        assert_ne!(study_hash(&seed2, "scenario", "0.1.0"), h);
+        assert_ne!(study_hash(&raw, "scenario ", "0.1.0"), h);
+        assert_ne!(study_hash(&raw, "scenario", "0.1.1"), h);
+        assert_eq!(h.len(), 64);
+    }
+}
