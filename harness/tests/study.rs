@@ -544,6 +544,123 @@ fn sobol_indices_agree_with_local_sensitivities_at_small_ranges() {
         .write_all(format!("\nSobol' against Eq. 15 at +-1 %:\n{report}").as_bytes());
 }
 
+/// At the nominal design (a one-level grid sits at the middle of a range centred on the
+/// scenario's value, so the design is the scenario itself) every output equals what its own
+/// command gives: f1min and its place (`map`), the peak compliance (`map --frf`), f_k at a
+/// pose (`modes`) and a_lim,min (`lobes`). The study calls the same library functions, so
+/// the values agree to the commands' printed digits: 1e-9 relative, and the lobes' 1e-3 mm
+/// rounding.
+#[test]
+fn outputs_at_the_nominal_design_equal_their_commands() {
+    let logs = tempfile::tempdir().unwrap();
+    let d = logs.path();
+    let text = "name = \"nominal\"\nscenario = \"a3-prototype\"\n[sampling]\nmethod = \"grid\"\n\
+        levels = 1\n[[parameters]]\nfield = \"limb.section.w1_mm\"\nmin = 200.0\nmax = 240.0\n\
+        [outputs]\nf1min = true\npeak_compliance = true\n[outputs.work_plane]\ngrid = 5\n\
+        [outputs.frequencies]\nposes = [[30.0, 25.0, 775.0]]\nmodes = 3\n[outputs.chatter]\n\
+        pose = [0.0, 0.0, 775.0]\nteeth = 4\ndiameter_mm = 20.0\nkt_n_per_mm2 = 796.0\n\
+        kr = 0.212\nimmersion_deg = [90.0, 180.0]\n";
+    let study = d.join("nominal.toml");
+    std::fs::write(&study, text).unwrap();
+    let out = d.join("out");
+    let r = ok_json(
+        &["study", s(&study), "--out", s(&out), "--json", "--no-rrd"],
+        d,
+    );
+    assert_eq!(
+        (r["designs"].clone(), r["ok"].clone()),
+        (serde_json::json!(1), serde_json::json!(1)),
+        "{r:#}"
+    );
+    let file = covalid::study::results::read_parquet(&out.join("results.parquet")).unwrap();
+    let row = &file.rows[0];
+    assert_eq!(row.values, vec![220.0]);
+    let names: Vec<String> = file
+        .schema
+        .fields()
+        .iter()
+        .map(|f| f.name().clone())
+        .collect();
+    let get = |name: &str| {
+        let k = names.iter().position(|n| n == name).unwrap() - 2;
+        row.outputs[k].unwrap()
+    };
+    let close = |a: f64, b: f64, what: &str| {
+        assert!(
+            (a - b).abs() <= 1e-9 * b.abs(),
+            "{what}: study {a}, command {b}"
+        );
+    };
+
+    let map = ok_json(
+        &["map", "--grid", "5", "--modes", "1", "--no-files", "--json"],
+        d,
+    );
+    let e = &map["extremes"][0];
+    close(get("f1min_hz"), e["min_hz"].as_f64().unwrap(), "f1min");
+    assert_eq!(
+        get("f1min_theta_x_deg"),
+        e["min_at"]["theta_x_deg"].as_f64().unwrap()
+    );
+    assert_eq!(
+        get("f1min_theta_y_deg"),
+        e["min_at"]["theta_y_deg"].as_f64().unwrap()
+    );
+
+    let frf = ok_json(&["map", "--frf", "--grid", "5", "--no-files", "--json"], d);
+    let peak = frf["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|p| crate::common::floats(&p["peak_m_per_n"], "peak"))
+        .fold(0.0f64, f64::max);
+    close(get("peak_compliance_m_per_n"), peak, "peak compliance");
+
+    let modes = ok_json(
+        &[
+            "modes",
+            "--pose",
+            "30,25,775",
+            "--modes",
+            "3",
+            "--json",
+            "--no-rrd",
+        ],
+        d,
+    );
+    for k in 1..=3 {
+        close(
+            get(&format!("pose1_f{k}_hz")),
+            modes["frequencies_hz"][k - 1].as_f64().unwrap(),
+            &format!("f{k}"),
+        );
+    }
+
+    let lobes = ok_json(
+        &[
+            "lobes",
+            "--teeth",
+            "4",
+            "--diameter-mm",
+            "20",
+            "--kt-n-per-mm2",
+            "796",
+            "--kr",
+            "0.212",
+            "--immersion",
+            "90,180",
+            "--json",
+        ],
+        d,
+    );
+    let a = get("a_lim_min_mm");
+    let b = lobes["a_lim_min_mm"].as_f64().unwrap();
+    assert!(
+        (a - b).abs() <= 1e-3,
+        "a_lim,min: study {a} mm, lobes {b} mm"
+    );
+}
+
 /// A daemon of the test's own Slurm, stopped (by its own process) when dropped.
 struct Daemon(Child);
 
