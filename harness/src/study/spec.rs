@@ -500,6 +500,13 @@ pub fn check(
         }
         let law = law_of(j, p)?;
         let nominal = field.parameter.get(&scenario.params) / field.si_per_unit;
+        if !nominal.is_finite() {
+            return Err(input(format!(
+                "{flag} = '{}': not allowed: the model has no value for it (a component of a \
+                 joint the scenario frees about that axis), so varying it changes nothing",
+                p.field
+            )));
+        }
         // The file's plausible range: a bounded law's bounds must lie in it; an unbounded
         // law's sampled values are checked once the design is drawn.
         if let Some((lo, hi, why)) = plausible_range(&field.path) {
