@@ -7,8 +7,11 @@
 //! - [`signal`]: windowed spectra by FFT, peaks, ESPRIT free-decay poles;
 //! - [`correlation`]: MAC in a weighted inner product, principal angles, Kuhn-Munkres pairing;
 //! - [`frf`]: FRFs compared on common lines (FRAC, CSAC, CSF) and their peaks with half-power
-//!   damping.
+//!   damping;
+//! - [`identification`]: modal identification from FRFs (pLSCF/PolyMAX poles, stabilisation
+//!   diagram, automatic mode selection, LSFD residues and shapes).
 
 pub mod correlation;
 pub mod frf;
+pub mod identification;
 pub mod signal;
