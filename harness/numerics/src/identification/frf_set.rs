@@ -327,7 +327,9 @@ mod tests {
     #[test]
     fn index_is_line_major() {
         let f = FrfSet::from_matrices(vec![1.0, 2.0], 2, 3, |k, _| {
-            DMatrix::from_fn(2, 3, |o, i| Complex::new((100 * k + 10 * o + i) as f64, 0.0))
+            DMatrix::from_fn(2, 3, |o, i| {
+                Complex::new((100 * k + 10 * o + i) as f64, 0.0)
+            })
         })
         .unwrap();
         assert_eq!(f.index(1, 1, 2), 11);

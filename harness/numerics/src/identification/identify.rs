@@ -24,6 +24,7 @@ use super::lsfd::{LsfdParams, ModalModel, ModeShape, lsfd};
 use super::plscf::{PlscfParams, plscf};
 use super::selection::{SelectedMode, SelectionParams, select_modes};
 use super::stabilisation::{StabilisationDiagram, StabilityCriteria, stabilisation_diagram};
+use super::window::remove_exponential_window;
 
 /// A second singular value must exceed this many times the residue's noise norm
 /// ([`ModeShape::residue_noise`]) to count: the second singular value of a rank-one matrix
@@ -44,6 +45,12 @@ pub struct IdentificationParams {
     pub selection: SelectionParams,
     /// The residual terms of LSFD.
     pub lsfd: LsfdParams,
+    /// The time constant tau of an exponential window exp(-t / tau) the data were taken with,
+    /// s, or None for unwindowed data. Default None. When given, every mode's pole is shifted
+    /// back by [`remove_exponential_window`] after LSFD: the diagram, the selection and the
+    /// LSFD model ([`Identification::model`]) stay those of the windowed data, whose residues
+    /// are the true ones (see [`super::window`]).
+    pub exponential_window_tau_s: Option<f64>,
 }
 
 impl Default for IdentificationParams {
@@ -54,6 +61,7 @@ impl Default for IdentificationParams {
             criteria: StabilityCriteria::default(),
             selection: SelectionParams::default(),
             lsfd: LsfdParams::default(),
+            exponential_window_tau_s: None,
         }
     }
 }
@@ -81,7 +89,8 @@ pub enum Multiplicity {
 #[derive(Debug, Clone, PartialEq)]
 pub struct IdentifiedMode {
     /// The pole, rad/s: the selection's representative, refined by the output-error fit when
-    /// that was asked for and accepted ([`LsfdParams::refine_poles`]).
+    /// that was asked for and accepted ([`LsfdParams::refine_poles`]), and with an exponential
+    /// window's shift removed when [`IdentificationParams::exponential_window_tau_s`] is given.
     pub s: Complex<f64>,
     /// Undamped natural frequency |s| / (2 pi), Hz.
     pub freq_hz: f64,
@@ -124,6 +133,10 @@ pub fn identify(
     frf: &FrfSet,
     params: &IdentificationParams,
 ) -> Result<Identification, IdentificationError> {
+    if let Some(tau_s) = params.exponential_window_tau_s {
+        // Checked before the work, so that a bad tau is not reported after a second of it.
+        remove_exponential_window(Complex::new(-1.0, 1.0), tau_s)?;
+    }
     let estimate = plscf(frf, params.band, &params.plscf)?;
     let diagram = stabilisation_diagram(&estimate, &params.criteria)?;
     let selected = select_modes(&diagram, &params.criteria, &params.selection)?;
@@ -131,10 +144,18 @@ pub fn identify(
     let model = lsfd(frf, params.band, &poles, &params.lsfd)?;
     let frac = model.frac(frf, params.band)?;
     let refined = model.refinement.as_ref().filter(|r| r.accepted);
+    let true_poles = model
+        .poles
+        .iter()
+        .map(|&s| match params.exponential_window_tau_s {
+            Some(tau_s) => remove_exponential_window(s, tau_s).map(|w| w.s),
+            None => Ok(s),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let modes = selected
         .into_iter()
         .zip(&model.shapes)
-        .zip(&model.poles)
+        .zip(&true_poles)
         .enumerate()
         .map(|(r, ((sel, shape), &s))| IdentifiedMode {
             s,
@@ -148,7 +169,8 @@ pub fn identify(
                 None => Multiplicity::Undetermined,
                 Some(r)
                     if r > params.selection.coincidence_ratio
-                        && shape.singular_values.1 > COINCIDENCE_NOISE_FACTOR * shape.residue_noise =>
+                        && shape.singular_values.1
+                            > COINCIDENCE_NOISE_FACTOR * shape.residue_noise =>
                 {
                     Multiplicity::ProbablyCoincident {
                         singular_value_ratio: r,

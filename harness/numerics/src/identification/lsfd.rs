@@ -38,6 +38,7 @@ use nalgebra::{Complex, DMatrix};
 
 use super::IdentificationError;
 use super::frf_set::{Band, BandData, FrfSet, band_data};
+use super::linalg::{ComplexSvd, complex_svd};
 use super::refine::{PoleRefinement, refine};
 use super::shape::{mpc, mpd_deg, normalise_shape};
 
@@ -173,6 +174,10 @@ impl ModalModel {
     }
 }
 
+/// The most refinement iterations allowed: Levenberg-Marquardt from pLSCF poles converges in 3
+/// to 30 (this module's tests); a thousand would only be a cost, never a better minimum.
+const MAX_REFINE_ITERATIONS: usize = 1000;
+
 /// The singular values of the column-scaled design matrix below this share of the largest are
 /// dropped from the solution (rounding level of a few thousand lines).
 const LSFD_RCOND: f64 = 1e-13;
@@ -246,7 +251,11 @@ impl Design {
         let sv: Vec<f64> = (0..nu).map(|i| svd.S()[i]).collect();
         let smax = sv.iter().copied().fold(0.0, f64::max);
         let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
-        let condition = if smin > 0.0 { smax / smin } else { f64::INFINITY };
+        let condition = if smin > 0.0 {
+            smax / smin
+        } else {
+            f64::INFINITY
+        };
         let kept: Vec<usize> = (0..nu).filter(|&i| sv[i] > LSFD_RCOND * smax).collect();
         let u = svd.U();
         let basis = Mat::<f64>::from_fn(u.nrows(), kept.len(), |r, c| u[(r, kept[c])]);
@@ -262,7 +271,9 @@ impl Design {
         // diag (P^T P)^-1 of the unscaled columns: scale^2 sum_i v_ci^2 / s_i^2.
         let variance_factor = (0..nu)
             .map(|c| {
-                kept.iter().map(|&i| (v[(c, i)] / sv[i]).powi(2)).sum::<f64>()
+                kept.iter()
+                    .map(|&i| (v[(c, i)] / sv[i]).powi(2))
+                    .sum::<f64>()
                     * self.scale[c].powi(2)
             })
             .collect();
@@ -321,6 +332,13 @@ pub fn lsfd(
             allowed: "finite poles with Im s > 0 (one of each conjugate pair)",
         });
     }
+    if params.refine_poles && !(1..=MAX_REFINE_ITERATIONS).contains(&params.max_refine_iterations) {
+        return Err(IdentificationError::InvalidParameter {
+            name: "LsfdParams::max_refine_iterations",
+            value: params.max_refine_iterations as f64,
+            allowed: "from 1 to 1000 when LsfdParams::refine_poles is set (it converges in 3 to 30)",
+        });
+    }
     let bd = band_data(frf, band)?;
     let (l, m, n) = (bd.outputs, bd.inputs, bd.lines());
     if params.lower_residual
@@ -363,7 +381,9 @@ pub fn lsfd(
     let fit = &sol.basis * (sol.basis.transpose() * &y);
     let noise_var: Vec<f64> = (0..l * m)
         .map(|col| {
-            let e: f64 = (0..2 * n).map(|r| (y[(r, col)] - fit[(r, col)]).powi(2)).sum();
+            let e: f64 = (0..2 * n)
+                .map(|r| (y[(r, col)] - fit[(r, col)]).powi(2))
+                .sum();
             e / (2 * n).saturating_sub(nu).max(1) as f64
         })
         .collect();
@@ -410,24 +430,18 @@ pub fn lsfd(
 /// The shape of one residue matrix (module notes), whose noise has the Frobenius norm
 /// `noise`.
 fn shape_of(r: &DMatrix<Complex<f64>>, noise: f64) -> ModeShape {
-    let svd = r.clone().svd(true, true);
-    let u = svd.u.expect("requested");
-    let v_t = svd.v_t.expect("requested");
-    let sv = &svd.singular_values;
-    let (i1, s1) = sv
-        .iter()
-        .copied()
-        .enumerate()
-        .fold((0, f64::NEG_INFINITY), |a, (i, s)| if s > a.1 { (i, s) } else { a });
-    let s2 = sv
-        .iter()
-        .copied()
-        .enumerate()
-        .filter(|&(i, _)| i != i1)
-        .map(|(_, s)| s)
-        .fold(0.0, f64::max);
-    let raw: Vec<Complex<f64>> = (0..r.nrows()).map(|o| u[(o, i1)] * s1).collect();
-    let participation: Vec<Complex<f64>> = (0..r.ncols()).map(|j| v_t[(i1, j)]).collect();
+    // A residue matrix is finite (LSFD's solution of finite data); an SVD that does not
+    // converge leaves a zero shape that every indicator reports as such.
+    let svd = complex_svd(r).unwrap_or_else(|| ComplexSvd {
+        s: vec![0.0; r.nrows().min(r.ncols())],
+        u: DMatrix::zeros(r.nrows(), r.nrows().min(r.ncols())),
+        v: DMatrix::zeros(r.ncols(), r.nrows().min(r.ncols())),
+    });
+    let s1 = svd.s.first().copied().unwrap_or(0.0);
+    let s2 = svd.s.get(1).copied().unwrap_or(0.0);
+    let raw: Vec<Complex<f64>> = (0..r.nrows()).map(|o| svd.u[(o, 0)] * s1).collect();
+    // R = s1 u1 v1^H + ..., so R ~ psi l^T with l = conj(v1).
+    let participation: Vec<Complex<f64>> = (0..r.ncols()).map(|j| svd.v[(j, 0)].conj()).collect();
     let (complex, real) = normalise_shape(&raw);
     ModeShape {
         mpc: mpc(&raw),

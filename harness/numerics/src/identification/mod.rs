@@ -19,6 +19,7 @@
 pub mod error;
 pub mod frf_set;
 pub mod identify;
+mod linalg;
 pub mod lsfd;
 pub mod plscf;
 pub mod refine;
@@ -29,7 +30,10 @@ pub mod window;
 
 pub use error::IdentificationError;
 pub use frf_set::{Band, FrfSet};
-pub use identify::{Identification, IdentificationParams, IdentifiedMode, Multiplicity, identify};
+pub use identify::{
+    COINCIDENCE_NOISE_FACTOR, Identification, IdentificationParams, IdentifiedMode, Multiplicity,
+    identify,
+};
 pub use lsfd::{LsfdParams, ModalModel, ModeShape, lsfd};
 pub use plscf::{EstimatedPole, OrderPoles, PlscfEstimate, PlscfParams, plscf, required_lines};
 pub use refine::PoleRefinement;

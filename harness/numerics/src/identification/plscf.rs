@@ -81,6 +81,20 @@
 //! rounding has made the matrix indefinite, up to 1e-9; beyond that the order is refused
 //! ([`IdentificationError::IllConditioned`]).
 //!
+//! # Sanathanan-Koerner reweighting
+//!
+//! The linearised equation error b_o - h_o A weighs each line by |A(z_k)|^2, which is small
+//! near the poles, where the data say most about them, and whose noise term pulls the roots
+//! towards the unit circle: the plain estimate's damping comes out low under noise. One
+//! Sanathanan-Koerner iteration (Sanathanan and Koerner, IEEE Trans. Automatic Control 8,
+//! 1963) solves the order again with each line weighted by |A_prev(z_k)^-1|_F^2, the previous
+//! estimate's denominator, mean 1 (a scalar weight a line keeps the sums Toeplitz; the
+//! Frobenius norm of the inverse is the matrix form of 1 / |A|^2). Measured in
+//! `tests/identification.rs` (5-mass chain, 1 % noise, no refinement): the damping's mean
+//! relative error falls from 16 % to 9 % with one iteration, and a second changes it by
+//! under 1 %, so one is the default. The final pole refinement ([`super::refine`]) removes the
+//! rest of the bias; the iteration matters for the diagram and for the refinement's start.
+//!
 //! # Poles and participation vectors
 //!
 //! The roots of det A(z) are the eigenvalues of the (pm x pm) companion matrix whose first
@@ -101,6 +115,7 @@ use nalgebra::{Complex, DMatrix};
 
 use super::IdentificationError;
 use super::frf_set::{Band, BandData, FrfSet, band_data, record_scales};
+use super::linalg::{complex_svd, hermitian_eigenvalues};
 
 /// Parameters of [`plscf`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,7 +135,8 @@ pub struct PlscfParams {
     /// data cover (83 % of the half circle) keeps the basis conditioned for orders to 60.
     pub edge_margin: f64,
     /// Sanathanan-Koerner iterations at each order (module notes): 0 is the plain
-    /// least-squares PolyMAX estimate.
+    /// least-squares PolyMAX estimate. Default 1: it halves the damping bias under noise, and
+    /// a second iteration gains under 1 % for twice the cost. At most 10.
     pub reweighting_iterations: usize,
 }
 
@@ -242,7 +258,7 @@ pub fn plscf(
         return Err(IdentificationError::InvalidParameter {
             name: "PlscfParams::reweighting_iterations",
             value: params.reweighting_iterations as f64,
-            allowed: "at most 10 (one or two converge)",
+            allowed: "from 0 to 10 (one iteration takes most of the gain)",
         });
     }
     if !(0.0..=10.0).contains(&params.edge_margin) {
@@ -352,7 +368,10 @@ fn check_inputs(d: &Scaled) -> Result<(), IdentificationError> {
             .map(|(k, o)| d.at(k, o, i).conj() * d.at(k, o, j))
             .sum()
     });
-    let ev = gram.symmetric_eigenvalues();
+    let ev = hermitian_eigenvalues(&gram).ok_or(IdentificationError::NoConvergence {
+        what: "eigenvalues of the inputs' Gram matrix",
+        order: 0,
+    })?;
     let max = ev.iter().copied().fold(0.0, f64::max);
     let min = ev.iter().copied().fold(f64::INFINITY, f64::min);
     let ratio = if max > 0.0 { min / max } else { 0.0 };
@@ -489,17 +508,15 @@ fn denominator(sums: &Sums, p: usize) -> Result<(Mat<f64>, f64), IdentificationE
     let nm = np * m;
     // R^+ = U diag(1 / lambda) U^T over the kept eigenvalues, as P^T P with P = diag(lambda^-1/2) U^T.
     let r = Mat::<f64>::from_fn(np, np, |a, b| sums.r[a.abs_diff(b)]);
-    let evd = r
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| IdentificationError::NoConvergence {
-            what: "eigen-decomposition of the basis Gram matrix",
-            order: p,
-        })?;
+    let evd =
+        r.self_adjoint_eigen(Side::Lower)
+            .map_err(|_| IdentificationError::NoConvergence {
+                what: "eigen-decomposition of the basis Gram matrix",
+                order: p,
+            })?;
     let lambda: Vec<f64> = (0..np).map(|i| evd.S()[i]).collect();
     let lmax = lambda.iter().copied().fold(0.0, f64::max);
-    let kept: Vec<usize> = (0..np)
-        .filter(|&i| lambda[i] > GRAM_RCOND * lmax)
-        .collect();
+    let kept: Vec<usize> = (0..np).filter(|&i| lambda[i] > GRAM_RCOND * lmax).collect();
     let u = evd.U();
     let proj = Mat::<f64>::from_fn(kept.len(), np, |a, b| {
         u[(b, kept[a])] / lambda[kept[a]].sqrt()
@@ -520,7 +537,14 @@ fn denominator(sums: &Sums, p: usize) -> Result<(Mat<f64>, f64), IdentificationE
                 s[(a, b)] = -sums.g(o, jb, rb as isize - a as isize).re;
             }
         }
-        matmul(w.as_mut(), Accum::Replace, proj.as_ref(), s.as_ref(), 1.0, Par::Seq);
+        matmul(
+            w.as_mut(),
+            Accum::Replace,
+            proj.as_ref(),
+            s.as_ref(),
+            1.0,
+            Par::Seq,
+        );
         matmul(
             big_m.as_mut(),
             Accum::Add,
@@ -689,30 +713,21 @@ fn participation(
             }
         }
     }
-    let svd = a.transpose().svd(false, true);
-    let v_t = svd.v_t.expect("requested");
-    // nalgebra sorts singular values in descending order; the null vector is the last row of
-    // V^H, conjugated.
-    let (imin, _) = svd
-        .singular_values
-        .iter()
-        .enumerate()
-        .fold((0, f64::INFINITY), |acc, (i, &s)| {
-            if s < acc.1 { (i, s) } else { acc }
-        });
-    let l: Vec<Complex<f64>> = (0..m)
-        .map(|j| v_t[(imin, j)].conj() * input_scale[j])
-        .collect();
+    // l^T A = 0: l is the right singular vector of A^T for its smallest singular value.
+    let Some(svd) = complex_svd(&a.transpose()) else {
+        return vec![Complex::new(f64::NAN, 0.0); m];
+    };
+    let last = svd.s.len() - 1;
+    let l: Vec<Complex<f64>> = (0..m).map(|j| svd.v[(j, last)] * input_scale[j]).collect();
     normalise(l)
 }
 
 /// Unit 2-norm, the largest entry real and positive.
 pub(crate) fn normalise(v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
     let norm = v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
-    let big = v
-        .iter()
-        .copied()
-        .fold(Complex::new(0.0, 0.0), |a, b| if b.norm() > a.norm() { b } else { a });
+    let big = v.iter().copied().fold(Complex::new(0.0, 0.0), |a, b| {
+        if b.norm() > a.norm() { b } else { a }
+    });
     if norm == 0.0 || big.norm() == 0.0 {
         return v;
     }

@@ -33,7 +33,9 @@ pub fn normalise_shape(shape: &[Complex<f64>]) -> (Vec<Complex<f64>>, Vec<f64>) 
     let big = rotated
         .iter()
         .copied()
-        .fold(Complex::new(0.0, 0.0), |a, b| if b.norm() > a.norm() { b } else { a });
+        .fold(Complex::new(0.0, 0.0), |a, b| {
+            if b.norm() > a.norm() { b } else { a }
+        });
     if big.norm() == 0.0 {
         return (rotated, vec![0.0; shape.len()]);
     }
@@ -110,7 +112,11 @@ mod tests {
             .collect();
         assert!(mpc(&circle) < 1e-14);
         let quarter = [Complex::new(1.0, 0.0), Complex::new(0.0, 1.0)];
-        assert!((mpd_deg(&quarter) - 45.0).abs() < 1e-9, "{}", mpd_deg(&quarter));
+        assert!(
+            (mpd_deg(&quarter) - 45.0).abs() < 1e-9,
+            "{}",
+            mpd_deg(&quarter)
+        );
         assert_eq!(mpc(&[]), 0.0);
         assert_eq!(mpd_deg(&[Complex::new(0.0, 0.0)]), 0.0);
     }

@@ -85,7 +85,8 @@ impl Structure {
         let n = self.m.nrows();
         let minv = self.m.clone().try_inverse().expect("M invertible");
         let mut a = DMatrix::zeros(2 * n, 2 * n);
-        a.view_mut((0, n), (n, n)).copy_from(&DMatrix::identity(n, n));
+        a.view_mut((0, n), (n, n))
+            .copy_from(&DMatrix::identity(n, n));
         a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * &self.k));
         a.view_mut((n, n), (n, n)).copy_from(&(-&minv * &self.c));
         let mut s: Vec<Complex<f64>> = a
@@ -112,11 +113,14 @@ impl Structure {
         let n = d.ncols();
         let svd = d.svd(false, true);
         let v_t = svd.v_t.unwrap();
-        let (imin, _) = svd
-            .singular_values
-            .iter()
-            .enumerate()
-            .fold((0, f64::INFINITY), |a, (i, &x)| if x < a.1 { (i, x) } else { a });
+        let (imin, _) =
+            svd.singular_values
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |a, (i, &x)| if x < a.1 { (i, x) } else { a },
+                );
         DVector::from_fn(n, |j, _| v_t[(imin, j)].conj())
     }
 
@@ -154,7 +158,9 @@ impl Structure {
         inputs: &[usize],
     ) -> DMatrix<Complex<f64>> {
         let h = self.dynamic(s).lu().try_inverse().expect("not at a pole");
-        DMatrix::from_fn(outputs.len(), inputs.len(), |o, i| h[(outputs[o], inputs[i])])
+        DMatrix::from_fn(outputs.len(), inputs.len(), |o, i| {
+            h[(outputs[o], inputs[i])]
+        })
     }
 
     /// The receptance FRFs at `freqs_hz`.
