@@ -103,7 +103,8 @@ fn rayleigh_chain_noise_free_to_rounding() {
 }
 
 /// The pLSCF poles alone (no refinement), noise-free: the selection's representative is within
-/// 1e-6 in frequency and 1e-4 in damping of the truth. Measured: 3e-9 and 4e-6 at worst; the
+/// 1e-6 in frequency and 1e-4 in damping of the truth. Measured: 5.9e-7 and 2.4e-5 at worst
+/// (the 425 Hz mode, the weakest in these receptances); the
 /// estimator is exact for noise-free data of a model it can hold, and what is left is the
 /// rounding of normal equations whose condition is near 1e10.
 #[test]
@@ -160,8 +161,8 @@ fn dashpot_chain_complex_modes() {
 
 /// The Rayleigh chain under 1 % noise (40 dB at the peaks, seed 1), with one reference and
 /// with two: every mode found, its frequency and damping within 4 of its own linearised
-/// standard deviations of the truth. Measured worst: 2.7e-4 relative in frequency (the
-/// 425 Hz mode, 0.9 sigma) and 1 % in damping (265 Hz, 1.4 sigma).
+/// standard deviations of the truth. Measured worst: 1.1e-4 relative in frequency and 0.84 %
+/// in damping, at most 1.1 sigma.
 #[test]
 fn rayleigh_chain_under_noise_within_its_uncertainty() {
     let s = rayleigh_chain();
