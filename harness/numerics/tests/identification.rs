@@ -104,9 +104,9 @@ fn rayleigh_chain_noise_free_to_rounding() {
 
 /// The pLSCF poles alone (no refinement), noise-free: the selection's representative is within
 /// 1e-6 in frequency and 1e-4 in damping of the truth. Measured: 5.9e-7 and 2.4e-5 at worst
-/// (the 425 Hz mode, the weakest in these receptances); the
-/// estimator is exact for noise-free data of a model it can hold, and what is left is the
-/// rounding of normal equations whose condition is near 1e10.
+/// (the 425 Hz mode, the weakest in these receptances). The estimator is exact for noise-free
+/// data of a model it can hold; what is left is rounding in the normal equations (squared
+/// condition) and the ridge they are solved with.
 #[test]
 fn plscf_alone_is_exact_on_noise_free_data() {
     let s = rayleigh_chain();
