@@ -9,9 +9,12 @@
 //! - [`frf`]: FRFs compared on common lines (FRAC, CSAC, CSF) and their peaks with half-power
 //!   damping;
 //! - [`doe`]: design studies: Sobol', Latin hypercube and grid designs, parameter laws,
-//!   Saltelli's design and Sobol' sensitivity indices with bootstrap intervals.
+//!   Saltelli's design and Sobol' sensitivity indices with bootstrap intervals;
+//! - [`identification`]: modal identification from FRFs (pLSCF/PolyMAX poles, stabilisation
+//!   diagram, automatic mode selection, LSFD residues and shapes).
 
 pub mod correlation;
 pub mod doe;
 pub mod frf;
+pub mod identification;
 pub mod signal;
