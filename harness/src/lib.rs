@@ -24,6 +24,7 @@
 pub mod calibration;
 pub mod cli;
 pub mod failure;
+pub mod identify;
 /// Machining stability: milling stability lobes by the zero-order method ([`machining::lobes`]).
 pub mod machining;
 pub mod maps;

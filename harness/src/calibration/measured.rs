@@ -516,7 +516,16 @@ pub fn read_shapes(path: &Path, sensors: &[Sensor]) -> Result<Vec<MeasuredShape>
 
 /// Write a frequencies file (refusing to replace one).
 pub fn write_frequencies(path: &Path, modes: &[MeasuredMode]) -> anyhow::Result<()> {
-    let mut w = csv::Writer::from_writer(crate::maps::workplane::create_output(path, false)?);
+    write_frequencies_as(path, modes, false)
+}
+
+/// Write a frequencies file, replacing one only when `force` (`covalid identify --force`).
+pub fn write_frequencies_as(
+    path: &Path,
+    modes: &[MeasuredMode],
+    force: bool,
+) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_writer(crate::maps::workplane::create_output(path, force)?);
     w.write_record(FREQUENCY_COLUMNS)?;
     for m in modes {
         w.write_record([
@@ -538,7 +547,17 @@ pub fn write_shapes(
     sensors: &[Sensor],
     shapes: &[MeasuredShape],
 ) -> anyhow::Result<()> {
-    let mut w = csv::Writer::from_writer(crate::maps::workplane::create_output(path, false)?);
+    write_shapes_as(path, sensors, shapes, false)
+}
+
+/// Write a shapes file, replacing one only when `force` (`covalid identify --force`).
+pub fn write_shapes_as(
+    path: &Path,
+    sensors: &[Sensor],
+    shapes: &[MeasuredShape],
+    force: bool,
+) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_writer(crate::maps::workplane::create_output(path, force)?);
     w.write_record(SHAPE_COLUMNS)?;
     for s in shapes {
         for (sensor, v) in sensors.iter().zip(&s.values) {

@@ -969,12 +969,32 @@ impl<'a> Text<'a> {
 /// before the file is created, so a value that cannot be written (see `fortran_e`, a label
 /// wider than I10) leaves no file; the refusal names the line it would have been on.
 pub fn write(path: &Path, nodes: &[UffNode], modes: &[UffMode]) -> anyhow::Result<()> {
-    let text = to_text(&path.display().to_string(), nodes, modes)?;
-    crate::maps::workplane::write_output(path, &text, false)
+    write_as(path, nodes, modes, MEASURE_SOURCE, false)
+}
+
+/// ID line 2 of each mode [`write`] writes.
+const MEASURE_SOURCE: &str = "virtual test (covalid measure)";
+
+/// As [`write`], with `source` on each mode's ID line 2 (what made the modes: `covalid
+/// identify` names the FRF files) and an existing file replaced only when `force`.
+pub fn write_as(
+    path: &Path,
+    nodes: &[UffNode],
+    modes: &[UffMode],
+    source: &str,
+    force: bool,
+) -> anyhow::Result<()> {
+    let text = to_text(&path.display().to_string(), nodes, modes, source)?;
+    crate::maps::workplane::write_output(path, &text, force)
 }
 
 /// The text [`write`] writes (`file` names it in refusals).
-fn to_text(file: &str, nodes: &[UffNode], modes: &[UffMode]) -> anyhow::Result<String> {
+fn to_text(
+    file: &str,
+    nodes: &[UffNode],
+    modes: &[UffMode],
+    source: &str,
+) -> anyhow::Result<String> {
     let mut t = Text::new(file);
     let u = written_units();
     t.open(164)?;
@@ -1019,7 +1039,7 @@ fn to_text(file: &str, nodes: &[UffNode], modes: &[UffMode]) -> anyhow::Result<S
         });
         for id in [
             format!("covalid {} mode {}", env!("CARGO_PKG_VERSION"), m.mode),
-            "virtual test (covalid measure)".to_string(),
+            source.to_string(),
             "mode shape at the nodes: translations x, y, z in the base frame".to_string(),
             pose,
             "NONE".to_string(),
@@ -1131,7 +1151,7 @@ mod tests {
     #[test]
     fn written_files_read_back() {
         let (nodes, modes) = example();
-        let text = to_text("t.uff", &nodes, &modes).unwrap();
+        let text = to_text("t.uff", &nodes, &modes, MEASURE_SOURCE).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         let blank = |s: &str| format!("{s:<80}");
         let expected_start = [

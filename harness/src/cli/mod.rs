@@ -8,6 +8,7 @@ mod convert;
 mod correlate;
 mod correlate_frf;
 mod frf;
+mod identify;
 mod lobes;
 mod map;
 mod measure;
@@ -104,6 +105,8 @@ enum Command {
     /// A design study: many variants of a scenario by a design of experiments, their outputs
     /// and Sobol' indices, whole or in shards (`study merge DIR` joins the shards).
     Study(study::StudyArgs),
+    /// Modal identification of measured FRFs (UFF 58): poles, stabilisation diagram, modes.
+    Identify(identify::IdentifyArgs),
 }
 
 /// Run the command line; the process's exit code.
@@ -126,6 +129,7 @@ pub fn main() -> ExitCode {
         Some(Command::Measure(args)) => measure::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
         Some(Command::Study(args)) => study::run(&args),
+        Some(Command::Identify(args)) => identify::run(&args),
         None => run::run(&run::RunArgs::default()),
     };
     match result {

@@ -1042,3 +1042,213 @@ pub fn lobes_png(fig: &LobesFigure, path: &Path, force: bool) -> Result<(), Plot
     tryd!(root.present(), path);
     Ok(())
 }
+
+/// Size of a stabilisation chart PNG, px (width, height).
+pub const STABILISATION_SIZE_PX: (u32, u32) = (1200, 800);
+
+/// How a pole of a stabilisation chart agrees with the previous order (PolyMAX's markers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoleMark {
+    /// `s`: frequency, damping and participation vector.
+    Stable,
+    /// `d`: frequency and damping.
+    FrequencyDamping,
+    /// `v`: frequency and vector.
+    FrequencyVector,
+    /// `f`: frequency only.
+    Frequency,
+    /// `o`: none (or the first order).
+    New,
+}
+
+/// The plain data of a stabilisation chart (`covalid identify --png`).
+#[derive(Debug, Clone)]
+pub struct StabilisationFigure {
+    /// Its title (files, pose).
+    pub title: String,
+    /// The band, Hz.
+    pub band_hz: (f64, f64),
+    /// The highest model order.
+    pub max_order: usize,
+    /// Every pole: (frequency Hz, order, mark).
+    pub poles: Vec<(f64, usize, PoleMark)>,
+    /// The FRFs' summed magnitude at each line: (frequency Hz, sum of |H|), drawn on a log
+    /// axis behind the poles.
+    pub summed: Vec<(f64, f64)>,
+    /// The summed magnitude's unit, e.g. "m/N".
+    pub summed_unit: String,
+    /// The identified modes: (frequency in the chart, Hz; the label).
+    pub modes: Vec<(f64, String)>,
+}
+
+/// Draw `fig` to `path`: model order against frequency, each pole marked by its status
+/// (stable a filled dot; frequency and damping a triangle; frequency and vector a square;
+/// frequency only and new small grey marks), the identified modes as dashed vertical lines
+/// with their labels, and the FRFs' summed magnitude on a log axis (right) behind. An existing
+/// file is kept unless `force`.
+pub fn stabilisation_png(
+    fig: &StabilisationFigure,
+    path: &Path,
+    force: bool,
+) -> Result<(), PlotError> {
+    let (f_lo, f_hi) = fig.band_hz;
+    if !(f_lo.is_finite() && f_hi > f_lo) {
+        return Err(PlotError::Figure(FigureError::Field {
+            field: "band_hz".into(),
+            value: format!("{f_lo},{f_hi}"),
+            allowed: "finite, ascending".into(),
+        }));
+    }
+    refuse_existing([path], force)?;
+    register_font();
+    let mags: Vec<f64> = fig
+        .summed
+        .iter()
+        .map(|p| p.1)
+        .filter(|m| m.is_finite() && *m > 0.0)
+        .collect();
+    let m_hi = mags.iter().copied().fold(f64::MIN_POSITIVE, f64::max) * 2.0;
+    let m_lo = (mags.iter().copied().fold(f64::MAX, f64::min) / 2.0).min(m_hi / 10.0);
+    let y_hi = fig.max_order as f64 + 1.0;
+    let root = BitMapBackend::new(path, STABILISATION_SIZE_PX).into_drawing_area();
+    tryd!(root.fill(&WHITE), path);
+    let chart = tryd!(
+        ChartBuilder::on(&root)
+            .caption(&fig.title, font(18.0))
+            .margin(18)
+            .x_label_area_size(54)
+            .y_label_area_size(64)
+            .right_y_label_area_size(84)
+            .build_cartesian_2d(f_lo..f_hi, 0.0..y_hi),
+        path
+    );
+    let mut chart = chart.set_secondary_coord(f_lo..f_hi, (m_lo..m_hi).log_scale());
+    let x_dec = key_decimals(f_lo, f_hi, 10);
+    let x_fmt = |v: &f64| format!("{v:.x_dec$}");
+    let y_fmt = |v: &f64| format!("{v:.0}");
+    tryd!(
+        chart
+            .configure_mesh()
+            .x_labels(10)
+            .x_label_formatter(&x_fmt)
+            .y_labels(10)
+            .y_label_formatter(&y_fmt)
+            .x_desc("frequency (Hz)")
+            .y_desc("model order")
+            .label_style(font(15.0))
+            .axis_desc_style(font(17.0))
+            .bold_line_style(BLACK.mix(0.12))
+            .light_line_style(TRANSPARENT)
+            .draw(),
+        path
+    );
+    let m_fmt = |v: &f64| format!("{v:.0e}");
+    tryd!(
+        chart
+            .configure_secondary_axes()
+            .y_desc(format!("summed |H| ({}, log)", fig.summed_unit))
+            .y_label_formatter(&m_fmt)
+            .label_style(font(14.0))
+            .axis_desc_style(font(16.0))
+            .draw(),
+        path
+    );
+    let grey = RGBColor(160, 160, 160);
+    let s = tryd!(
+        chart.draw_secondary_series(LineSeries::new(
+            fig.summed
+                .iter()
+                .filter(|p| p.1.is_finite() && p.1 > 0.0)
+                .copied(),
+            grey.stroke_width(2),
+        )),
+        path
+    );
+    s.label("summed |H| of the FRFs (right axis)")
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(2)));
+    for (f, label) in &fig.modes {
+        let c = RGBColor(90, 90, 90);
+        let dashes: Vec<(f64, f64)> = (0..=40)
+            .map(|k| k as f64 * y_hi / 40.0)
+            .collect::<Vec<_>>()
+            .chunks(2)
+            .flat_map(|c| c.iter().map(|&y| (*f, y)).collect::<Vec<_>>())
+            .collect();
+        for pair in dashes.chunks(2).filter(|p| p.len() == 2) {
+            tryd!(
+                chart.draw_series(LineSeries::new(pair.iter().copied(), c.stroke_width(1))),
+                path
+            );
+        }
+        tryd!(
+            chart.draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (*f, y_hi * 0.985),
+                font(13.0).pos(Pos::new(HPos::Left, VPos::Top))
+            ))),
+            path
+        );
+    }
+    let blue = rgb(series_colour(1));
+    let orange = rgb(series_colour(0));
+    let green = rgb(series_colour(2));
+    let light = RGBColor(175, 175, 175);
+    let pick = |m: PoleMark| {
+        fig.poles
+            .iter()
+            .filter(move |p| p.2 == m)
+            .map(|p| (p.0, p.1 as f64))
+    };
+    let s = tryd!(
+        chart.draw_series(pick(PoleMark::Frequency).map(|p| Circle::new(p, 2, light.filled()))),
+        path
+    );
+    s.label("f: frequency only")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 2, light.filled()));
+    let s = tryd!(
+        chart.draw_series(pick(PoleMark::New).map(|p| Cross::new(p, 3, light.stroke_width(1)))),
+        path
+    );
+    s.label("o: new")
+        .legend(move |(x, y)| Cross::new((x + 10, y), 3, light.stroke_width(1)));
+    let s = tryd!(
+        chart.draw_series(pick(PoleMark::FrequencyVector).map(|p| Circle::new(
+            p,
+            4,
+            green.stroke_width(1)
+        ))),
+        path
+    );
+    s.label("v: frequency and vector")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 4, green.stroke_width(1)));
+    let s = tryd!(
+        chart.draw_series(
+            pick(PoleMark::FrequencyDamping).map(|p| TriangleMarker::new(
+                p,
+                4,
+                orange.stroke_width(1)
+            ))
+        ),
+        path
+    );
+    s.label("d: frequency and damping")
+        .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 4, orange.stroke_width(1)));
+    let s = tryd!(
+        chart.draw_series(pick(PoleMark::Stable).map(|p| Circle::new(p, 4, blue.filled()))),
+        path
+    );
+    s.label("s: stable (frequency, damping, vector)")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 4, blue.filled()));
+    tryd!(
+        chart
+            .configure_series_labels()
+            .label_font(font(13.0))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK.mix(0.3))
+            .position(SeriesLabelPosition::LowerRight)
+            .draw(),
+        path
+    );
+    tryd!(root.present(), path);
+    Ok(())
+}

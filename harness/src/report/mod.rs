@@ -10,6 +10,7 @@ pub mod correlate;
 pub mod export;
 pub mod frf;
 pub mod frf_correlate;
+pub mod identify;
 pub mod lobes;
 pub mod map;
 pub mod modes;
@@ -102,6 +103,7 @@ pub fn schemas() -> Vec<(&'static str, schemars::Schema)> {
             schemars::schema_for!(compliance::ComplianceReport),
         ),
         ("lobes", schemars::schema_for!(lobes::LobesReport)),
+        ("identify", schemars::schema_for!(identify::IdentifyReport)),
         ("lobes-map", schemars::schema_for!(lobes::LobesMapReport)),
         ("study", schemars::schema_for!(study::StudyReport)),
         (
