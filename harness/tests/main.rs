@@ -11,6 +11,7 @@ mod compliance_map;
 mod figures;
 mod frf;
 mod frf_measured;
+mod identify;
 mod lobes;
 mod lobes_cli;
 mod lobes_sdm;

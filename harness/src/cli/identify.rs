@@ -175,7 +175,7 @@ pub fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
     }
     let failed: Vec<String> = poses
         .iter()
-        .filter(|p| p.id.modes.is_empty())
+        .filter(|p| !p.id.modes.iter().any(identify::locatable))
         .map(|p| frf_ids::pose_line(&p.frfs.pose))
         .collect();
     let title = files.join(", ");
@@ -194,9 +194,9 @@ pub fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
     if !failed.is_empty() {
         eprintln!(
             "no mode identified at {}: no pole was stable (frequency, damping and vector \
-             agreeing with the previous order) over at least {} of the orders; nothing is \
-             written as measured modes. Try a wider band, a higher --max-order, or look at the \
-             chart (--png)",
+             agreeing with the previous order) over at least {} of the orders, or none that was \
+             located to half its frequency; nothing is written as measured modes. Try a wider \
+             band, a higher --max-order, or look at the chart (--png)",
             failed.join("; "),
             covalid_numerics::identification::SelectionParams::default().min_order_share
         );
@@ -341,6 +341,26 @@ fn print_table(files: &[String], poses: &[PoseIdentification]) {
                 m.selection.orders.1,
                 m.selection.order_share,
                 multiplicity(m)
+            );
+        }
+        let loose: Vec<String> =
+            p.id.modes
+                .iter()
+                .enumerate()
+                .filter(|(_, m)| !identify::locatable(m))
+                .map(|(k, m)| {
+                    format!(
+                        "{} ({:.3} Hz +/- {:.3})",
+                        k + 1,
+                        m.freq_hz,
+                        identify::measurement_std_hz(m)
+                    )
+                })
+                .collect();
+        if !loose.is_empty() {
+            out!(
+                "not located (std over half the frequency; not written to the files): {}",
+                loose.join(", ")
             );
         }
         let fr: Vec<f64> = p.id.frac.iter().copied().collect();

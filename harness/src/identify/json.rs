@@ -67,7 +67,9 @@ pub fn report(
             coincidence_ratio: sel.coincidence_ratio,
         },
         max_order,
-        identified: poses.iter().all(|p| !p.id.modes.is_empty()),
+        identified: poses
+            .iter()
+            .all(|p| p.id.modes.iter().any(super::locatable)),
         poses: poses.iter().map(pose_report).collect(),
     }
 }
@@ -99,6 +101,7 @@ fn pose_report(p: &PoseIdentification) -> PoseIdentifyReport {
                 mode: k + 1,
                 frequency_hz: m.freq_hz,
                 std_hz: measurement_std_hz(m),
+                written: super::locatable(m),
                 order_spread_hz: m.std_hz,
                 fit_std_hz: m.fit_std_hz,
                 damping_ratio: m.damping_ratio,

@@ -140,6 +140,16 @@ pub fn measurement_std_hz(m: &IdentifiedMode) -> f64 {
         .max(MIN_RELATIVE_STD * m.freq_hz)
 }
 
+/// Whether a mode's frequency is located well enough to be written as measured: its
+/// [`measurement_std_hz`] at most `measured::MAX_RELATIVE_STD` (0.5) of its frequency, what
+/// `correlate` and `update` accept (above it, "a mode not located at all"). Two poles of one
+/// coincident pair fitted apart by LSFD have residues that cancel and fit spreads of the order
+/// of the frequency (the A3's lateral pair at home under the hammer test's window: 52 Hz at
+/// 63 Hz); they stay in the report and the figures.
+pub fn locatable(m: &IdentifiedMode) -> bool {
+    measurement_std_hz(m) <= crate::calibration::measured::MAX_RELATIVE_STD * m.freq_hz
+}
+
 /// The sentence that says what was done about the window.
 pub fn window_sentence(window: Window) -> String {
     match window {

@@ -31,17 +31,22 @@ use crate::{
 };
 
 /// Every identified mode as a measured mode: pose, its number at the pose, frequency and
-/// [`super::measurement_std_hz`].
+/// [`super::measurement_std_hz`], but for the modes [`super::locatable`] says are not located
+/// (left out, their numbers not reused, so a mode's number is the same in every output).
 pub fn measured_modes(poses: &[PoseIdentification]) -> Vec<MeasuredMode> {
     poses
         .iter()
         .flat_map(|p| {
-            p.id.modes.iter().enumerate().map(|(k, m)| MeasuredMode {
-                pose: p.frfs.pose,
-                mode: k + 1,
-                frequency_hz: m.freq_hz,
-                std_hz: super::measurement_std_hz(m),
-            })
+            p.id.modes
+                .iter()
+                .enumerate()
+                .filter(|(_, m)| super::locatable(m))
+                .map(|(k, m)| MeasuredMode {
+                    pose: p.frfs.pose,
+                    mode: k + 1,
+                    frequency_hz: m.freq_hz,
+                    std_hz: super::measurement_std_hz(m),
+                })
         })
         .collect()
 }
@@ -136,7 +141,12 @@ pub fn sensor_shapes(
             }
             reads.push(terms);
         }
-        for (k, m) in p.id.modes.iter().enumerate() {
+        for (k, m) in
+            p.id.modes
+                .iter()
+                .enumerate()
+                .filter(|(_, m)| super::locatable(m))
+        {
             out.push(MeasuredShape {
                 pose: p.frfs.pose,
                 mode: k + 1,
@@ -214,7 +224,12 @@ pub fn uff_modes(
                 });
             }
         }
-        for (j, m) in p.id.modes.iter().enumerate() {
+        for (j, m) in
+            p.id.modes
+                .iter()
+                .enumerate()
+                .filter(|(_, m)| super::locatable(m))
+        {
             modes.push(UffMode {
                 pose: Some(p.frfs.pose),
                 mode: j + 1,

@@ -5,9 +5,9 @@
 //!
 //! **The truth.** The twin at N segments (the one struck), linearised with its dampers: its
 //! undamped eigenfrequencies (what `update` compares an FE eigenfrequency with) and its complex
-//! poles, the eigenvalues of the state matrix [[0, I], [-W^2, -Phi^T C Phi]] over all its real
-//! modes Phi (exact for the linear twin: the basis is complete). A complex pole's |s| / (2 pi)
-//! and -Re s / |s| are what an identification estimates.
+//! poles, the eigenvalues of the state matrix [[0, I], [-W^2, -Phi^T C Phi]] over its
+//! [`TRUTH_MODES`] lowest real modes Phi. A complex pole's |s| / (2 pi) and -Re s / |s| are
+//! what an identification estimates.
 //!
 //! **Three sources**, so the estimator's share is told from the rig's:
 //!
@@ -46,6 +46,14 @@ type C64 = Complex<f64>;
 /// at a pose are about 1.5 % apart (the A3's limb modes at 201.5 and 205.1 Hz), so a wider
 /// window would pair a mode with its neighbour.
 pub const PAIR_WINDOW: f64 = 0.02;
+
+/// The real modes the twin's complex poles are computed over: 120, as the response verdict's
+/// modal twin keeps (`covalid_twin::response::ModalFrf`, the verification's 120 lowest modes,
+/// whose receptance it holds to the direct solution). The damping's coupling to the modes left
+/// out moves a low pole by the square of that coupling over the modes' frequency gap; a
+/// complete basis (hundreds of modes at 40 segments a limb) makes the state matrix's eigen
+/// decomposition cost minutes.
+pub const TRUTH_MODES: usize = 120;
 
 /// Lines of the test: 400, `measure --frf`'s default.
 pub const LINES: usize = 400;
@@ -126,7 +134,7 @@ fn twin_poles(
     linear: &crate::twin::linear::LinearTwin,
     count: usize,
 ) -> anyhow::Result<Vec<TwinPole>> {
-    let n = linear.basis.ncols();
+    let n = linear.basis.ncols().min(TRUTH_MODES);
     let modes = linear.modes(n)?;
     let phi = &modes.shapes;
     let cm = phi.transpose() * (&linear.damping * phi);

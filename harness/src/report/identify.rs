@@ -27,8 +27,9 @@ pub struct IdentifyReport {
     pub criteria: CriteriaReport,
     /// The highest pLSCF model order asked for.
     pub max_order: usize,
-    /// True when every pose has at least one identified mode (exit 0); false: some pose's
-    /// diagram had no stable pole that held over enough orders (exit 1, no file written).
+    /// True when every pose has at least one identified mode located to half its frequency
+    /// (exit 0); false: some pose's diagram had no stable pole that held over enough orders,
+    /// or none located (exit 1, no file written).
     pub identified: bool,
     /// One object a pose, in the order of its first record.
     pub poses: Vec<PoseIdentifyReport>,
@@ -113,6 +114,9 @@ pub struct ModeReport {
     /// The standard deviation written to the frequencies file, Hz: the spread over the
     /// orders and the fit's standard deviation in quadrature, at least 1e-6 of the frequency.
     pub std_hz: f64,
+    /// Written to the frequencies file (and the shapes files): false when `std_hz` exceeds
+    /// half the frequency, which `correlate` and `update` refuse as a mode not located.
+    pub written: bool,
     /// Sample standard deviation of the frequency over the cluster's orders, Hz.
     pub order_spread_hz: f64,
     /// The refined pole's linearised standard deviation of frequency, Hz (None without an
