@@ -1166,7 +1166,7 @@ pub fn stabilisation_png(
     );
     s.label("summed |H| of the FRFs (right axis)")
         .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(2)));
-    for (f, label) in &fig.modes {
+    for (k, (f, label)) in fig.modes.iter().enumerate() {
         let c = RGBColor(90, 90, 90);
         let dashes: Vec<(f64, f64)> = (0..=40)
             .map(|k| k as f64 * y_hi / 40.0)
@@ -1183,7 +1183,8 @@ pub fn stabilisation_png(
         tryd!(
             chart.draw_series(std::iter::once(Text::new(
                 label.clone(),
-                (*f, y_hi * 0.985),
+                // Staggered, so that the labels of two close modes do not overlap.
+                (*f, y_hi * (0.985 - 0.035 * (k % 2) as f64)),
                 font(13.0).pos(Pos::new(HPos::Left, VPos::Top))
             ))),
             path
