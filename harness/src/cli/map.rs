@@ -10,9 +10,9 @@ use super::{
     record_args::{RecordArgs, record_with},
 };
 use crate::{
-    maps::plot,
-    maps::workplane::{
-        MapSpec, WorkPlaneMap, compute_map, fresh_output_dir, prepare_output, write_output,
+    maps::{
+        plot, text,
+        workplane::{MapSpec, compute_map, fresh_output_dir, prepare_output, write_output},
     },
     record,
     scenario::{self, Scenario},
@@ -182,15 +182,8 @@ pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
         modes: args.modes as usize,
         exclude_unreachable: args.exclude_unreachable,
     };
-    let stem = format!(
-        "{}-map-z{}-theta{}-grid{}",
-        scenario.name,
-        grid.z_m * 1e3,
-        crate::scenario::ranges::deg(grid.theta_max_rad),
-        grid.points_per_side
-    );
-    let mut names = vec!["map.csv".to_string(), "map.json".to_string()];
-    names.extend((1..=spec.modes).map(|j| format!("map-f{j}.png")));
+    let stem = text::stem(&scenario, "map", &grid);
+    let names = text::map_files(spec.modes);
     let Outputs {
         dir: out_dir,
         files,
@@ -219,7 +212,7 @@ pub fn run(args: &MapArgs) -> Result<ExitCode, Failure> {
     let text = if args.json {
         serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n"
     } else {
-        table(&scenario, &map, pool.current_num_threads(), elapsed)
+        text::map_table(&scenario, &map, pool.current_num_threads(), elapsed)
     };
     super::emit(&text)?;
     if let Some(dir) = &out_dir {
@@ -267,20 +260,8 @@ fn run_compliance(args: &MapArgs, scenario: &Scenario, grid: Grid) -> Result<Exi
             scenario.name
         )));
     }
-    let stem = format!(
-        "{}-compliance-z{}-theta{}-grid{}",
-        scenario.name,
-        grid.z_m * 1e3,
-        crate::scenario::ranges::deg(grid.theta_max_rad),
-        grid.points_per_side
-    );
-    let slug = |n: &str| {
-        n.replace("peak |H_", "peak-h")
-            .replace("min Re H_", "min-re-h")
-            .replace('|', "")
-    };
-    let mut names = vec!["compliance.csv".to_string(), "compliance.json".to_string()];
-    names.extend(NAMES.iter().map(|n| format!("compliance-{}.png", slug(n))));
+    let stem = text::stem(scenario, "compliance", &grid);
+    let names = text::compliance_files();
     let Outputs {
         dir: out_dir,
         files,
@@ -316,54 +297,14 @@ fn run_compliance(args: &MapArgs, scenario: &Scenario, grid: Grid) -> Result<Exi
     let text = if args.json {
         serde_json::to_string_pretty(&report).map_err(Failure::internal)? + "\n"
     } else {
-        use std::fmt::Write;
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            "{}: tool-point receptance over the work plane z = {} mm, theta <= {} deg, {} x {} \
-             grid ({} poses); band 0 to {:.1} Hz; axes: the tool frame's x, y, z (the \
-             platform's u, v, w)",
-            scenario.name,
-            grid.z_m * 1e3,
-            crate::scenario::ranges::deg(grid.theta_max_rad),
-            grid.points_per_side,
-            grid.points_per_side,
-            map.points.len(),
-            map.top_hz
-        );
-        let _ = writeln!(
-            s,
-            "{:>13}  {:>12}  {:>22}  {:>12}  {:>22}",
-            "quantity",
-            "min (um/N)",
-            "at (theta_x, theta_y)",
-            "max (um/N)",
-            "at (theta_x, theta_y)"
-        );
-        for (j, name) in NAMES.iter().enumerate() {
-            if let Some((lo, hi)) = figure.extremes(j) {
-                let at = |x: &crate::maps::figures::MapExtreme| {
-                    format!("({:.1}, {:.1}) deg", x.at_deg[0].0, x.at_deg[0].1)
-                };
-                let _ = writeln!(
-                    s,
-                    "{:>13}  {:>12.5}  {:>22}  {:>12.5}  {:>22}",
-                    name,
-                    lo.value,
-                    at(&lo),
-                    hi.value,
-                    at(&hi)
-                );
-            }
-        }
-        let _ = writeln!(
-            s,
-            "solved in {elapsed:.3} s on {} thread(s) (a {}-vector Krylov reduction a pose, grown \
-             from the tool point's loads)",
+        text::compliance_table(
+            scenario,
+            &grid,
+            &map,
+            &figure,
             pool.current_num_threads(),
-            compliance::DIMENSION
-        );
-        s
+            elapsed,
+        )
     };
     super::emit(&text)?;
     if let Some(dir) = &out_dir {
@@ -385,74 +326,4 @@ fn run_compliance(args: &MapArgs, scenario: &Scenario, grid: Grid) -> Result<Exi
         },
     )?;
     Ok(ExitCode::SUCCESS)
-}
-
-fn table(scenario: &Scenario, map: &WorkPlaneMap, threads: usize, seconds: f64) -> String {
-    use std::fmt::Write;
-    let g = &map.spec.grid;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{}: work plane z = {} mm, theta <= {} deg, {} x {} grid ({} poses), n = {}",
-        scenario.name,
-        g.z_m * 1e3,
-        crate::scenario::ranges::deg(g.theta_max_rad),
-        g.points_per_side,
-        g.points_per_side,
-        map.points.len(),
-        scenario.params.mesh.elements_per_limb
-    );
-    let _ = writeln!(
-        s,
-        "{:>5}  {:>10}  {:>22}  {:>10}  {:>22}",
-        "mode", "min (Hz)", "at (theta_x, theta_y)", "max (Hz)", "at (theta_x, theta_y)"
-    );
-    match map.extremes() {
-        None => {
-            let _ = writeln!(s, "  every pose is marked unreachable and excluded");
-        }
-        Some(ext) => {
-            for e in ext {
-                let _ = writeln!(
-                    s,
-                    "{:>5}  {:>10.3}  {:>22}  {:>10.3}  {:>22}",
-                    format!("f{}", e.mode),
-                    e.min_hz,
-                    format!(
-                        "({:.1}, {:.1}) deg",
-                        e.min_at.theta_x_deg, e.min_at.theta_y_deg
-                    ),
-                    e.max_hz,
-                    format!(
-                        "({:.1}, {:.1}) deg",
-                        e.max_at.theta_x_deg, e.max_at.theta_y_deg
-                    ),
-                );
-            }
-        }
-    }
-    let marked = map.unreachable_count();
-    let _ = writeln!(
-        s,
-        "unreachable (marked): {marked} of {} poses{}",
-        map.points.len(),
-        if marked > 0 && map.spec.exclude_unreachable {
-            ", left out of the minima and maxima"
-        } else if marked > 0 {
-            ", included in the minima and maxima (--exclude-unreachable leaves them out)"
-        } else {
-            ""
-        }
-    );
-    // Why, by kind: "limb 2 out of stroke", "limb 1 interferes with platform", ...
-    let mut kinds: std::collections::BTreeMap<String, usize> = Default::default();
-    for m in map.marks.iter().flatten() {
-        let kind = m.split(':').next().unwrap_or(m).to_string();
-        *kinds.entry(kind).or_default() += 1;
-    }
-    for (kind, count) in kinds {
-        let _ = writeln!(s, "  {kind}: {count} poses");
-    }
-    let _ = writeln!(s, "solved in {seconds:.3} s on {threads} thread(s)");
-    s
 }

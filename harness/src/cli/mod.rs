@@ -15,7 +15,6 @@ mod measure;
 mod measured_args;
 mod modes;
 mod record_args;
-mod rows;
 pub mod run;
 mod sensitivity;
 mod study;
@@ -26,36 +25,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-pub use crate::failure::Failure;
-
-/// Map a validation error to the exit-code class: a refused time step, a work budget or a pose
-/// (or description) the models cannot close is the user's input; anything else is internal.
-pub fn validation_failure(e: ValidationError) -> Failure {
-    match e {
-        ValidationError::Step(_)
-        | ValidationError::Budget(_)
-        | ValidationError::Model(
-            ModelError::Unreachable { .. }
-            | ModelError::NoClosure { .. }
-            | ModelError::CannotClose { .. }
-            | ModelError::IdleMotion { .. },
-        )
-        | ValidationError::Twin(
-            TwinError::Unreachable { .. }
-            | TwinError::Branch { .. }
-            | TwinError::Kinematics { .. }
-            | TwinError::IdleSpin { .. }
-            | TwinError::Mobility { .. }
-            | TwinError::Singular { .. }
-            | TwinError::Description { .. },
-        ) => Failure::input(e),
-        other => Failure::internal(other),
-    }
-}
-
-use crate::twin::TwinError;
-use crate::verification::pose::ValidationError;
-use covalid_model::ModelError;
+pub use crate::failure::{Failure, validation_failure};
 
 /// Exit code for a disagreement between the models.
 pub const EXIT_DISAGREEMENT: u8 = 1;

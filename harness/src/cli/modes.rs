@@ -1,10 +1,8 @@
 //! `covalid modes`: the FE model's lowest modes at one pose, as a table or JSON, optionally
 //! with K, M and the DOF map exported.
 
-use super::out;
 use std::{path::PathBuf, process::ExitCode};
 
-use anyhow::Context;
 use covalid_model::{ModalParams, ModelError, analyze};
 
 use super::{
@@ -118,105 +116,9 @@ pub fn run(args: &ModesArgs) -> Result<ExitCode, Failure> {
         crate::record::record_modes(rec, &scenario, &analysis)
     })?;
     if args.json {
-        let text = serde_json::to_string_pretty(&report)
-            .context("serialising the report")
-            .map_err(Failure::internal)?;
-        out!("{text}");
+        super::emit_json(&report)?;
     } else {
-        print_table(&report);
+        super::emit(&report.table())?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn pct(x: f64) -> String {
-    format!("{:5.1}", 100.0 * x)
-}
-
-/// The platform motion that carries most of the platform's kinetic energy, e.g. "z" or "rot u".
-fn dominant_platform_motion(split: &[f64; 6]) -> String {
-    const NAMES: [&str; 6] = ["x", "y", "z", "rot u", "rot v", "rot w"];
-    let mut order: Vec<usize> = (0..6).collect();
-    order.sort_by(|&a, &b| split[b].total_cmp(&split[a]));
-    let parts: Vec<String> = order
-        .iter()
-        .take_while(|&&i| split[i] >= 0.2)
-        .map(|&i| format!("{} {:.0}%", NAMES[i], 100.0 * split[i]))
-        .collect();
-    if parts.is_empty() {
-        "-".into()
-    } else {
-        parts.join(", ")
-    }
-}
-
-fn print_table(r: &ModesReport) {
-    out!(
-        "{} ({}): psi {} deg, theta {} deg, z {} mm  ({} DOFs, {} {} elements per limb)",
-        r.scenario,
-        r.machine.topology,
-        r.pose.psi_deg,
-        r.pose.theta_deg,
-        r.pose.z_mm,
-        r.dofs,
-        r.elements_per_limb,
-        r.beam_theory,
-    );
-    out!(
-        "parasitic: x {:.3} mm, y {:.3} mm, torsion {:.4} deg; limb d (mm, platform joint to \
-         base station): {}",
-        r.pose.px_mm,
-        r.pose.py_mm,
-        r.pose.torsion_deg,
-        r.limbs
-            .iter()
-            .map(|l| format!("{:.2}", l.d_mm))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    out!();
-    out!(
-        "{:>4} {:>10} {:>7} {:>9}  {:>14} {:>6}  {:>6} {:>6} {:>6} {:>6}  platform motion",
-        "mode",
-        "freq Hz",
-        "zeta %",
-        "modal kg",
-        "kinetic %: plat",
-        "limbs",
-        "bodies",
-        "P jnt",
-        "B jnt",
-        "rails"
-    );
-    for m in &r.modes {
-        let k = &m.kinetic_energy_share;
-        let s = &m.strain_energy_share;
-        let sum = |v: &[f64]| v.iter().sum::<f64>();
-        out!(
-            "{:>4} {:>10.3} {:>7} {:>9.1}  {:>15} {:>6}  {:>6} {:>6} {:>6} {:>6}  {}",
-            m.mode,
-            m.frequency_hz,
-            m.damped.as_ref().map_or("-".to_string(), |d| format!(
-                "{:.3}",
-                100.0 * d.damping_ratio
-            )),
-            m.modal_mass,
-            pct(k.platform),
-            pct(sum(&k.limbs)),
-            pct(sum(&s.limb_bodies)),
-            pct(sum(&s.platform_joints)),
-            pct(sum(&s.base_joints)),
-            pct(sum(&s.rails)),
-            dominant_platform_motion(&k.platform_split_xyz_uvw),
-        );
-    }
-    out!();
-    out!(
-        "freq: undamped natural frequency; zeta: damping ratio of its complex mode (damping: {}); \
-         kinetic energy: platform / limbs (with their lumped masses); strain energy: limb bodies / \
-         platform joints (P jnt) / base joints (B jnt) / rails.",
-        r.damping
-    );
-    out!(
-        "modal mass: shape scaled to a largest nodal translation of 1 m. --json for per-limb shares."
-    );
 }

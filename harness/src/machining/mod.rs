@@ -8,8 +8,11 @@
 //! - [`stability`]: the lobes at a pose of the machine, from the FE model's tool-point FRF in
 //!   the plane normal to the tool axis, scanned over the band the mesh resolves.
 //! - [`stability_map`]: the absolute limit at every pose of the work plane.
+//! - [`report`]: `covalid lobes` as a library: the request checked, one pose's report, the
+//!   figure and the tables.
 
 pub mod cut;
 pub mod lobes;
+pub mod report;
 pub mod stability;
 pub mod stability_map;

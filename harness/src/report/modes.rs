@@ -1,5 +1,7 @@
 //! `covalid modes --json`: the FE model's modes at one pose.
 
+use std::fmt::Write as _;
+
 use covalid_model::{Analysis, BeamTheory, machine::Section, modal::platform_kinetic_split};
 use schemars::JsonSchema;
 use serde::Serialize;
@@ -230,5 +232,111 @@ impl ModesReport {
             frequencies_hz: analysis.modes.frequencies_hz.clone(),
             modes,
         }
+    }
+}
+
+fn pct(x: f64) -> String {
+    format!("{:5.1}", 100.0 * x)
+}
+
+/// The platform motion that carries most of the platform's kinetic energy, e.g. "z" or "rot u".
+fn dominant_platform_motion(split: &[f64; 6]) -> String {
+    const NAMES: [&str; 6] = ["x", "y", "z", "rot u", "rot v", "rot w"];
+    let mut order: Vec<usize> = (0..6).collect();
+    order.sort_by(|&a, &b| split[b].total_cmp(&split[a]));
+    let parts: Vec<String> = order
+        .iter()
+        .take_while(|&&i| split[i] >= 0.2)
+        .map(|&i| format!("{} {:.0}%", NAMES[i], 100.0 * split[i]))
+        .collect();
+    if parts.is_empty() {
+        "-".into()
+    } else {
+        parts.join(", ")
+    }
+}
+
+impl ModesReport {
+    /// The modes for people: the pose, one line a mode (frequency, damping, modal mass, the
+    /// energy shares, the platform's motion), and what each column means.
+    pub fn table(&self) -> String {
+        let r = self;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{} ({}): psi {} deg, theta {} deg, z {} mm  ({} DOFs, {} {} elements per limb)",
+            r.scenario,
+            r.machine.topology,
+            r.pose.psi_deg,
+            r.pose.theta_deg,
+            r.pose.z_mm,
+            r.dofs,
+            r.elements_per_limb,
+            r.beam_theory,
+        );
+        let _ = writeln!(
+            s,
+            "parasitic: x {:.3} mm, y {:.3} mm, torsion {:.4} deg; limb d (mm, platform joint to \
+         base station): {}",
+            r.pose.px_mm,
+            r.pose.py_mm,
+            r.pose.torsion_deg,
+            r.limbs
+                .iter()
+                .map(|l| format!("{:.2}", l.d_mm))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "{:>4} {:>10} {:>7} {:>9}  {:>14} {:>6}  {:>6} {:>6} {:>6} {:>6}  platform motion",
+            "mode",
+            "freq Hz",
+            "zeta %",
+            "modal kg",
+            "kinetic %: plat",
+            "limbs",
+            "bodies",
+            "P jnt",
+            "B jnt",
+            "rails"
+        );
+        for m in &r.modes {
+            let k = &m.kinetic_energy_share;
+            let se = &m.strain_energy_share;
+            let sum = |v: &[f64]| v.iter().sum::<f64>();
+            let _ = writeln!(
+                s,
+                "{:>4} {:>10.3} {:>7} {:>9.1}  {:>15} {:>6}  {:>6} {:>6} {:>6} {:>6}  {}",
+                m.mode,
+                m.frequency_hz,
+                m.damped.as_ref().map_or("-".to_string(), |d| format!(
+                    "{:.3}",
+                    100.0 * d.damping_ratio
+                )),
+                m.modal_mass,
+                pct(k.platform),
+                pct(sum(&k.limbs)),
+                pct(sum(&se.limb_bodies)),
+                pct(sum(&se.platform_joints)),
+                pct(sum(&se.base_joints)),
+                pct(sum(&se.rails)),
+                dominant_platform_motion(&k.platform_split_xyz_uvw),
+            );
+        }
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "freq: undamped natural frequency; zeta: damping ratio of its complex mode (damping: {}); \
+         kinetic energy: platform / limbs (with their lumped masses); strain energy: limb bodies / \
+         platform joints (P jnt) / base joints (B jnt) / rails.",
+            r.damping
+        );
+        let _ = writeln!(
+            s,
+            "modal mass: shape scaled to a largest nodal translation of 1 m. --json for per-limb shares."
+        );
+        s
     }
 }

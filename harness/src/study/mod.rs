@@ -10,7 +10,8 @@
 //! - [`results`]: the rows as Parquet (units in the field metadata, the study in the
 //!   key-value metadata) and CSV, written atomically;
 //! - [`summary`]: spreads, Sobol' indices and the JSON report;
-//! - [`plot`]: the PNG figures.
+//! - [`plot`]: the PNG figures;
+//! - [`text`]: a shard's line and a study's summary for people.
 //!
 //! This face runs a whole study, one shard, or the merge of a folder of shards, and writes
 //! the same files for a whole study and a merge: `results.parquet`, `results.csv`,
@@ -22,6 +23,7 @@ pub mod plot;
 pub mod results;
 pub mod spec;
 pub mod summary;
+pub mod text;
 
 use std::{
     collections::BTreeMap,

@@ -584,6 +584,74 @@ mod tests {
         assert!(applies(ClosedForm::PlatformAxialOnSJoints, &p, 0.0, 775.0).is_ok());
     }
 
+    /// The rigid-limb form with joints off their radial lines, checked against the FE model
+    /// in its limit: the prototype with every joint spring 1e4 times softer (the limbs then
+    /// rigid against them, as in exechon-analytical-soft-joints.toml) and each joint moved
+    /// 40 mm along t (both sides alike, so the body stays perpendicular to its tangential R
+    /// axis and home closes without parasitic motion), the S joints 30 mm below the platform's
+    /// plane and the R joints 20 mm above the base's. The six lowest frequencies agree to
+    /// 1e-4 relative: the limbs' compliance in series with the softened joints puts the FE
+    /// below the hand model by about half their stiffness ratio (measured here 0.8e-5 to
+    /// 2.8e-5 below, f1 the largest; 1e-4 is 3.5 times that). The test has power: the same
+    /// machine without the offsets is 3.3 to 6.1 % away (measured), so a form that dropped
+    /// the offsets (took the joints on their radial lines) would fail it 300 times over.
+    #[test]
+    fn the_rigid_limb_form_follows_offset_joints() {
+        use crate::scenario::PoseSpec;
+        let soft = |p: &mut Params| {
+            for l in &mut p.machine.limbs {
+                let mut sets = vec![
+                    &mut l.platform_joint.translational,
+                    &mut l.platform_joint.rotational,
+                ];
+                if let BaseSide::Through { joint, .. } = &mut l.base {
+                    sets.push(&mut joint.translational);
+                    sets.push(&mut joint.rotational);
+                }
+                for set in sets {
+                    for c in &mut set.components {
+                        for k in c.stiffness.iter_mut().flatten() {
+                            *k *= 1e-4;
+                        }
+                    }
+                }
+            }
+        };
+        let mut plain = Params::prototype();
+        soft(&mut plain);
+        let mut offset = plain.clone();
+        for l in &mut offset.machine.limbs {
+            l.platform_joint.point_m += Vector3::new(0.0, 0.04, -0.03);
+            if let BaseSide::Through { joint, .. } = &mut l.base {
+                joint.point_m += Vector3::new(0.0, 0.04, 0.02);
+            }
+        }
+        let home = PoseSpec {
+            psi_deg: 0.0,
+            theta_deg: 0.0,
+            z_mm: 775.0,
+        }
+        .to_pose();
+        let fe = covalid_model::analyze(&offset, &home, &covalid_model::ModalParams { modes: 6 })
+            .unwrap();
+        let hand = rigid_limbs_hz(&offset.machine, 0.775).unwrap();
+        let without = rigid_limbs_hz(&plain.machine, 0.775).unwrap();
+        let mut moved: f64 = 0.0;
+        for (k, f) in fe.modes.frequencies_hz.iter().enumerate() {
+            let gap = f / hand[k] - 1.0;
+            eprintln!(
+                "f{}: FE {f:.6} Hz, hand {:.6} Hz ({gap:+.2e}); without the offsets {:.6} Hz",
+                k + 1,
+                hand[k],
+                without[k]
+            );
+            assert!(gap.abs() < 1e-4, "f{}: {gap:e}", k + 1);
+            moved = moved.max((f / without[k] - 1.0).abs());
+        }
+        // 100 times the tolerance, a third of what the offsets move: a form blind to them fails.
+        assert!(moved > 1e-2, "the offsets moved no mode: {moved:e}");
+    }
+
     /// The rigid-limb form contains both scalar forms for the A3 when its limbs are held (R
     /// joints 1e6 times stiffer): its axial and twist frequencies are among its lowest (the
     /// symmetric machine decouples them), to the held limbs' residual compliance in series
