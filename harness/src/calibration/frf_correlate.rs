@@ -3,16 +3,17 @@
 //! record's lines, window and directions, and per pose FRAC per FRF, CSAC and CSF per line and
 //! the gaps of the peaks.
 //!
-//! **Grouping** ([`group`]). A record's pose, window and axes come from its ID lines
-//! ([`frf_ids`]); a file without pose lines takes one pose for all its records from the
-//! caller (`--pose`), and a file whose pose lines disagree with it is refused, as is one where
-//! some records give a pose and others do not. A record must be a driving-point or transfer FRF
-//! at one point (response node = reference node: the tool point; the FE model has no other
-//! point to give), in X, Y, Z translations (a negative direction flips the sign, so that every
-//! value is along +x, +y, +z). At one pose every record must have the same node, the same axes,
-//! window, form and lines (CSAC and CSF compare them at a line as one vector), and no
-//! response-reference pair may come twice (+X/+Y and -X/+Y are the same FRF: which one is
-//! measured would be a guess).
+//! **Grouping** ([`group`]): [`frf_group`]'s, shared with `identify`, under its one-point
+//! policy. A record's pose, window and axes come from its ID lines
+//! ([`crate::calibration::frf_ids`]); a file without pose lines takes one pose for all its
+//! records from the caller (`--pose`), and a file whose pose lines disagree with it is refused,
+//! as is one where some records give a pose and others do not. A record must be a
+//! driving-point or transfer FRF at one point (response node = reference node: the tool point;
+//! the FE model has no other point to give), in X, Y, Z translations (a negative direction
+//! flips the sign, so that every value is along +x, +y, +z). At one pose every record must have
+//! the same node, the same axes, window, form and lines (CSAC and CSF compare them at a line as
+//! one vector), and no response-reference pair may come twice (+X/+Y and -X/+Y are the same
+//! FRF: which one is measured would be a guess).
 //!
 //! **The FE side.** At each pose the assembly's direct solution [`covalid_model::frf::direct_at`]
 //! at s = 1 / tau + i w (the record's window; s = i w for `window none`), at the tool point
@@ -38,9 +39,10 @@ use nalgebra::{Complex, Matrix3};
 
 use crate::{
     calibration::{
-        frf_ids::{self, Axes, Window},
+        frf_group::{self, NodePolicy},
+        frf_ids::{Axes, Window},
         measured::DataError,
-        uff58::{self, FrfForm, FrfRecord, UffDirection},
+        uff58::{FrfForm, FrfRecord},
     },
     scenario::PoseSpec,
     twin::response::s_of,
@@ -197,200 +199,37 @@ pub struct MeasuredFrfPose {
     pub frfs: Vec<MeasuredFrf>,
 }
 
-fn axis_of(d: UffDirection) -> (usize, f64) {
-    match d {
-        UffDirection::PlusX => (0, 1.0),
-        UffDirection::PlusY => (1, 1.0),
-        UffDirection::PlusZ => (2, 1.0),
-        UffDirection::MinusX => (0, -1.0),
-        UffDirection::MinusY => (1, -1.0),
-        UffDirection::MinusZ => (2, -1.0),
-    }
-}
-
-/// Group the records of `file` by pose (see the module's doc); `pose` is the caller's pose for
-/// a file without pose lines. Poses in the order of their first record.
+/// Group the records of `file` by pose (see the module's doc), as
+/// [`frf_group::group`] does under [`NodePolicy::OnePoint`]; `pose` is the caller's pose for a
+/// file without pose lines. Poses in the order of their first record.
 pub fn group(
     records: &[FrfRecord],
     file: &str,
     pose: Option<PoseSpec>,
 ) -> Result<Vec<MeasuredFrfPose>, DataError> {
-    if records.is_empty() {
-        return Err(DataError::new(
-            file,
-            0,
-            "(datasets)",
-            "no dataset 58",
-            "a universal file of FRFs: at least one dataset 58 (function type 4)",
-        ));
-    }
-    let mut out: Vec<MeasuredFrfPose> = Vec::new();
-    let mut with_pose_line = None;
-    for (k, r) in records.iter().enumerate() {
-        let index = k + 1;
-        let name = format!("FRF {index} ({})", uff58::dof_name(r));
-        let fail = |field: &str, value: &str, allowed: &str| {
-            DataError::new(file, 0, &format!("{name}: {field}"), value, allowed)
-        };
-        let ids = frf_ids::read(r).map_err(|(line, allowed)| fail("ID line", &line, &allowed))?;
-        let has = ids.pose.is_some();
-        if *with_pose_line.get_or_insert(has) != has {
-            return Err(fail(
-                "ID lines 3 to 5 (pose)",
-                &ids.pose.map_or("(none)".into(), |p| frf_ids::pose_line(&p)),
-                "a pose line on every record or on none (then --pose gives it): some records \
-                 of this file have one and others not",
-            ));
-        }
-        let record_pose = match (ids.pose, pose) {
-            (Some(p), Some(q)) if p != q => {
-                return Err(fail(
-                    "ID lines 3 to 5 (pose)",
-                    &frf_ids::pose_line(&p),
-                    &format!(
-                        "the pose --pose gives, {}: a file's pose from its ID lines or from \
-                         --pose, and they disagree",
-                        frf_ids::pose_line(&q)
-                    ),
-                ));
-            }
-            (Some(p), _) | (None, Some(p)) => p,
-            (None, None) => {
-                return Err(fail(
-                    "ID lines 3 to 5 (pose)",
-                    "(none)",
-                    "an ID line `pose <psi_deg> <theta_deg> <z_mm>`, or --pose for a file \
-                     measured at one pose",
-                ));
-            }
-        };
-        let window = ids.window.ok_or_else(|| {
-            fail(
-                "ID lines 3 to 5 (window)",
-                "(none)",
-                "an ID line `window none` (H at s = i w) or `window exponential tau_s <T>` \
-                 (H at s = 1 / T + i w): the two differ by the whole of a light damping",
-            )
-        })?;
-        let axes = ids.axes.ok_or_else(|| {
-            fail(
-                "ID lines 3 to 5 (axes)",
-                "(none)",
-                "an ID line `axes tool` (X Y Z the platform's u v w) or `axes base`",
-            )
-        })?;
-        if r.response_node != r.reference_node {
-            return Err(fail(
-                "record 6, reference node",
-                &r.reference_node.to_string(),
-                &format!(
-                    "the response node {}: the FE model gives the tool point's own FRFs \
-                     (driving point and transfer at one point)",
-                    r.response_node
-                ),
-            ));
-        }
-        let (output, so) = axis_of(r.response_direction);
-        let (input, si) = axis_of(r.reference_direction);
-        let values = r.values.iter().map(|v| v * (so * si)).collect();
-        let frf = MeasuredFrf {
-            record: index,
-            output,
-            input,
-            values,
-        };
-        match out.iter_mut().find(|p| p.pose == record_pose) {
-            None => out.push(MeasuredFrfPose {
-                pose: record_pose,
-                node: r.response_node,
-                axes,
-                window,
-                form: r.form,
-                lines_hz: r.frequencies_hz.clone(),
-                frfs: vec![frf],
-            }),
-            Some(p) => {
-                let first = p.frfs[0].record;
-                let same = |what: &str, value: String, theirs: String| {
-                    fail(
-                        what,
-                        &value,
-                        &format!(
-                            "{theirs}, as FRF {first} of the same pose has: one point, frame, \
-                             window, form and set of lines a pose"
-                        ),
-                    )
-                };
-                if p.node != r.response_node {
-                    return Err(same(
-                        "record 6, response node",
-                        r.response_node.to_string(),
-                        p.node.to_string(),
-                    ));
-                }
-                if p.axes != axes {
-                    return Err(same(
-                        "ID line (axes)",
-                        format!("{axes:?}"),
-                        format!("{:?}", p.axes),
-                    ));
-                }
-                if p.window != window {
-                    return Err(same(
-                        "ID line (window)",
-                        frf_ids::window_line(window),
-                        frf_ids::window_line(p.window),
-                    ));
-                }
-                if p.form != r.form {
-                    return Err(same(
-                        "record 9, specific data type",
-                        r.form.data_type().to_string(),
-                        p.form.data_type().to_string(),
-                    ));
-                }
-                if p.lines_hz != r.frequencies_hz {
-                    return Err(same(
-                        "record 12, abscissae",
-                        format!(
-                            "{} lines {} to {} Hz",
-                            r.frequencies_hz.len(),
-                            r.frequencies_hz[0],
-                            r.frequencies_hz[r.frequencies_hz.len() - 1]
-                        ),
-                        format!(
-                            "{} lines {} to {} Hz",
-                            p.lines_hz.len(),
-                            p.lines_hz[0],
-                            p.lines_hz[p.lines_hz.len() - 1]
-                        ),
-                    ));
-                }
-                if let Some(twin) = p
+    Ok(
+        frf_group::group(&[(file, records)], pose, NodePolicy::OnePoint)?
+            .into_iter()
+            .map(|p| MeasuredFrfPose {
+                pose: p.pose,
+                node: p.first().output.node,
+                axes: p.axes,
+                window: p.window,
+                form: p.first().form,
+                lines_hz: p.lines_hz,
+                frfs: p
                     .frfs
-                    .iter()
-                    .find(|f| f.output == output && f.input == input)
-                {
-                    return Err(fail(
-                        "record 6, response and reference directions",
-                        &format!(
-                            "{} / {}",
-                            r.response_direction.name(),
-                            r.reference_direction.name()
-                        ),
-                        &format!(
-                            "a response-reference pair not measured before at this pose: FRF {} \
-                             is the same FRF (a sign of direction changes none), and which of \
-                             the two holds would be a guess",
-                            twin.record
-                        ),
-                    ));
-                }
-                p.frfs.push(frf);
-            }
-        }
-    }
-    Ok(out)
+                    .into_iter()
+                    .map(|f| MeasuredFrf {
+                        record: f.at.index,
+                        output: f.output.axis,
+                        input: f.input.axis,
+                        values: f.values,
+                    })
+                    .collect(),
+            })
+            .collect(),
+    )
 }
 
 const AXIS: [&str; 3] = ["x", "y", "z"];

@@ -1,19 +1,18 @@
 //! Measured FRFs of any nodes grouped into one FRF set a pose, converted to receptance.
 //!
-//! Every dataset 58 of every file given is one FRF ([`crate::calibration::uff58`]: form, units
-//! and DOFs from the record's own fields, values in SI); its pose, window and axes come from its
-//! ID lines ([`crate::calibration::frf_ids`]). As `correlate --frf` groups them
-//! ([`crate::calibration::frf_correlate::group`]), a file set without pose lines takes one pose
-//! from the caller (`--pose`), and a set where some records give a pose and others do not is
-//! refused, as is a pose line that disagrees with `--pose`. Unlike `correlate --frf`, the
-//! responses and references may be at any nodes: identification needs no model.
+//! The records are read and grouped by pose by [`crate::calibration::frf_group`], the reading
+//! `correlate --frf` shares, under its any-nodes policy: every dataset 58 of every file given
+//! is one FRF (form, units and DOFs from the record's own fields, values in SI; pose, window
+//! and axes from its ID lines; a file set without pose lines takes one pose from `--pose`, a
+//! mixture or a pose line against `--pose` is refused), one set of lines, window and axes a
+//! pose, every response-reference pair once, a negative direction flipping the sign. Unlike
+//! `correlate --frf`, the responses and references may be at any nodes: identification needs no
+//! model.
 //!
 //! **At one pose** the outputs are the distinct response DOFs (node, X/Y/Z) and the inputs the
-//! distinct reference DOFs, each in the order of its first record; a negative direction flips
-//! the record's sign, so every value is along +X, +Y, +Z of the records' axes. Every (output,
-//! input) pair must be measured exactly once (the poly-reference estimator fits a full matrix
-//! a line: a missing FRF is not a zero one), and every record of the pose must have the same
-//! lines, window and axes. Forms may differ: each record is converted to receptance by its own
+//! distinct reference DOFs, each in the order of its first record, and every (output, input)
+//! pair must be measured (the poly-reference estimator fits a full matrix a line: a missing
+//! FRF is not a zero one). Forms may differ: each record is converted to receptance by its own
 //! form at its own s (below), so that the residual terms of LSFD, which are written for
 //! receptance, hold.
 //!
@@ -31,9 +30,10 @@ use nalgebra::Complex;
 
 use crate::{
     calibration::{
+        frf_group::{self, FrfPoseRecords, GroupedFrf, NodePolicy, lines_text},
         frf_ids::{self, Axes, Window},
         measured::DataError,
-        uff58::{self, FrfForm, FrfRecord, UffDirection},
+        uff58::{FrfForm, FrfRecord},
     },
     scenario::PoseSpec,
     twin::response::s_of,
@@ -41,60 +41,7 @@ use crate::{
 
 type C64 = Complex<f64>;
 
-/// A translational DOF: a node and an axis (0, 1, 2 for X, Y, Z of the records' frame).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Dof {
-    /// The node's label (record 6).
-    pub node: i32,
-    /// 0, 1, 2: +X, +Y, +Z.
-    pub axis: usize,
-}
-
-impl Dof {
-    /// "3+Y", as the universal file's directions are named.
-    pub fn name(&self) -> String {
-        format!("{}{}", self.node, ["+X", "+Y", "+Z"][self.axis])
-    }
-
-    /// "+X", "+Y" or "+Z".
-    pub fn direction(&self) -> &'static str {
-        ["+X", "+Y", "+Z"][self.axis]
-    }
-}
-
-/// Where a record came from: its file and its 1-based index among that file's datasets 58.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct RecordRef {
-    /// The file, as given.
-    pub file: String,
-    /// 1-based among the file's datasets 58.
-    pub index: usize,
-    /// "response 1+X / reference 1+Y".
-    pub dofs: String,
-}
-
-impl RecordRef {
-    /// "FRF 4 (response 1+X / reference 1+Y)", as refusals name a record.
-    pub fn name(&self) -> String {
-        format!("FRF {} ({})", self.index, self.dofs)
-    }
-
-    /// The refusal of `value` in `field` of this record.
-    pub fn fail(
-        &self,
-        field: &str,
-        value: impl Into<String>,
-        allowed: impl Into<String>,
-    ) -> DataError {
-        DataError::new(
-            &self.file,
-            0,
-            &format!("{}: {field}", self.name()),
-            value,
-            allowed,
-        )
-    }
-}
+pub use crate::calibration::frf_group::{Dof, RecordRef};
 
 /// The measured FRFs of one pose, as one FRF set in receptance.
 #[derive(Debug, Clone)]
@@ -134,31 +81,6 @@ impl PoseFrfs {
     }
 }
 
-/// One record read, before grouping.
-struct Loose {
-    at: RecordRef,
-    pose: PoseSpec,
-    window: Window,
-    axes: Axes,
-    output: Dof,
-    input: Dof,
-    form: FrfForm,
-    lines_hz: Vec<f64>,
-    /// Along +output / +input, in the record's form, SI.
-    values: Vec<C64>,
-}
-
-fn axis_of(d: UffDirection) -> (usize, f64) {
-    match d {
-        UffDirection::PlusX => (0, 1.0),
-        UffDirection::PlusY => (1, 1.0),
-        UffDirection::PlusZ => (2, 1.0),
-        UffDirection::MinusX => (0, -1.0),
-        UffDirection::MinusY => (1, -1.0),
-        UffDirection::MinusZ => (2, -1.0),
-    }
-}
-
 /// The form's unit, for messages and reports.
 pub fn form_unit(form: FrfForm) -> &'static str {
     match form {
@@ -168,175 +90,30 @@ pub fn form_unit(form: FrfForm) -> &'static str {
     }
 }
 
-fn lines_text(f: &[f64]) -> String {
-    match f {
-        [] => "no lines".into(),
-        [a] => format!("1 line at {a} Hz"),
-        [a, .., b] => format!("{} lines {a} to {b} Hz", f.len()),
-    }
-}
-
-/// Group `files` (each its name and its records, as [`uff58::read58`] gives them) by pose
-/// (module notes); `pose` is the caller's for files without pose lines. Poses in the order of
-/// their first record.
+/// Group `files` (each its name and its records, as
+/// [`crate::calibration::uff58::read58`] gives them) by pose (module notes); `pose` is the
+/// caller's for files without pose lines. Poses in the order of their first record.
 pub fn group(
     files: &[(String, Vec<FrfRecord>)],
     pose: Option<PoseSpec>,
 ) -> Result<Vec<PoseFrfs>, DataError> {
-    let mut loose: Vec<Loose> = Vec::new();
-    let mut with_pose_line: Option<(bool, String)> = None;
-    for (file, records) in files {
-        if records.is_empty() {
-            return Err(DataError::new(
-                file,
-                0,
-                "(datasets)",
-                "no dataset 58",
-                "a universal file of FRFs: at least one dataset 58 (function type 4)",
-            ));
-        }
-        for (k, r) in records.iter().enumerate() {
-            let at = RecordRef {
-                file: file.clone(),
-                index: k + 1,
-                dofs: uff58::dof_name(r),
-            };
-            let ids =
-                frf_ids::read(r).map_err(|(line, allowed)| at.fail("ID line", line, allowed))?;
-            let has = ids.pose.is_some();
-            let (first_has, first_at) = with_pose_line.get_or_insert((has, at.name()));
-            if *first_has != has {
-                return Err(at.fail(
-                    "ID lines 3 to 5 (pose)",
-                    ids.pose.map_or("(none)".into(), |p| frf_ids::pose_line(&p)),
-                    format!(
-                        "a pose line on every record or on none (then --pose gives it): {} of {} \
-                         {} one, this record {}",
-                        first_at.clone(),
-                        files[0].0,
-                        if *first_has {
-                            "has"
-                        } else {
-                            "has none and others have"
-                        },
-                        if has { "has one" } else { "has none" }
-                    ),
-                ));
-            }
-            let record_pose = match (ids.pose, pose) {
-                (Some(p), Some(q)) if p != q => {
-                    return Err(at.fail(
-                        "ID lines 3 to 5 (pose)",
-                        frf_ids::pose_line(&p),
-                        format!(
-                            "the pose --pose gives, {}: a record's pose comes from its ID lines \
-                             or from --pose, and they disagree",
-                            frf_ids::pose_line(&q)
-                        ),
-                    ));
-                }
-                (Some(p), _) | (None, Some(p)) => p,
-                (None, None) => {
-                    return Err(at.fail(
-                        "ID lines 3 to 5 (pose)",
-                        "(none)",
-                        "an ID line `pose <psi_deg> <theta_deg> <z_mm>`, or --pose for files \
-                         measured at one pose",
-                    ));
-                }
-            };
-            let window = ids.window.ok_or_else(|| {
-                at.fail(
-                    "ID lines 3 to 5 (window)",
-                    "(none)",
-                    "an ID line `window none` (H at s = i w) or `window exponential tau_s <T>` \
-                     (H at s = 1 / T + i w): the two differ by the whole of a light damping, \
-                     which the identified damping would then carry",
-                )
-            })?;
-            let axes = ids.axes.ok_or_else(|| {
-                at.fail(
-                    "ID lines 3 to 5 (axes)",
-                    "(none)",
-                    "an ID line `axes tool` (X Y Z the platform's u v w) or `axes base`: the \
-                     shapes' directions are in that frame",
-                )
-            })?;
-            let (oa, so) = axis_of(r.response_direction);
-            let (ia, si) = axis_of(r.reference_direction);
-            loose.push(Loose {
-                at,
-                pose: record_pose,
-                window,
-                axes,
-                output: Dof {
-                    node: r.response_node,
-                    axis: oa,
-                },
-                input: Dof {
-                    node: r.reference_node,
-                    axis: ia,
-                },
-                form: r.form,
-                lines_hz: r.frequencies_hz.clone(),
-                values: r.values.iter().map(|v| v * (so * si)).collect(),
-            });
-        }
-    }
-    let mut poses: Vec<PoseSpec> = Vec::new();
-    for l in &loose {
-        if !poses.contains(&l.pose) {
-            poses.push(l.pose);
-        }
-    }
-    poses
+    let files: Vec<(&str, &[FrfRecord])> = files
+        .iter()
+        .map(|(f, r)| (f.as_str(), r.as_slice()))
+        .collect();
+    frf_group::group(&files, pose, NodePolicy::AnyNodes)?
         .into_iter()
-        .map(|p| pose_set(loose.iter().filter(|l| l.pose == p).collect()))
+        .map(pose_set)
         .collect()
 }
 
 /// One pose's records as an FRF set (module notes).
-fn pose_set(members: Vec<&Loose>) -> Result<PoseFrfs, DataError> {
-    let first = members[0];
-    let same = |l: &Loose, what: &str, value: String, theirs: String| {
-        l.at.fail(
-            what,
-            value,
-            format!(
-                "{theirs}, as {} of {} at the same pose has: one set of lines, window and axes a \
-                 pose (the estimator fits every FRF of a pose with one set of poles)",
-                first.at.name(),
-                first.at.file
-            ),
-        )
-    };
+fn pose_set(p: FrfPoseRecords) -> Result<PoseFrfs, DataError> {
+    let members = &p.frfs;
+    let first = p.first();
     let mut outputs: Vec<Dof> = Vec::new();
     let mut inputs: Vec<Dof> = Vec::new();
-    for l in &members {
-        if l.lines_hz != first.lines_hz {
-            return Err(same(
-                l,
-                "record 12, abscissae",
-                lines_text(&l.lines_hz),
-                lines_text(&first.lines_hz),
-            ));
-        }
-        if l.window != first.window {
-            return Err(same(
-                l,
-                "ID line (window)",
-                frf_ids::window_line(l.window),
-                frf_ids::window_line(first.window),
-            ));
-        }
-        if l.axes != first.axes {
-            return Err(same(
-                l,
-                "ID line (axes)",
-                frf_ids::axes_line(l.axes),
-                frf_ids::axes_line(first.axes),
-            ));
-        }
+    for l in members {
         if !outputs.contains(&l.output) {
             outputs.push(l.output);
         }
@@ -344,22 +121,11 @@ fn pose_set(members: Vec<&Loose>) -> Result<PoseFrfs, DataError> {
             inputs.push(l.input);
         }
     }
-    let mut slot: Vec<Vec<Option<&Loose>>> = vec![vec![None; inputs.len()]; outputs.len()];
-    for l in &members {
+    // Each pair once: the grouping refused a second record of a pair.
+    let mut slot: Vec<Vec<Option<&GroupedFrf>>> = vec![vec![None; inputs.len()]; outputs.len()];
+    for l in members {
         let o = outputs.iter().position(|d| *d == l.output).expect("listed");
         let i = inputs.iter().position(|d| *d == l.input).expect("listed");
-        if let Some(twin) = slot[o][i] {
-            return Err(l.at.fail(
-                "record 6, response and reference",
-                format!("{} / {}", l.output.name(), l.input.name()),
-                format!(
-                    "a response-reference pair measured once a pose: {} of {} is the same FRF (a \
-                     sign of direction changes none), and which of the two holds would be a guess",
-                    twin.at.name(),
-                    twin.at.file
-                ),
-            ));
-        }
         slot[o][i] = Some(l);
     }
     for (o, row) in slot.iter().enumerate() {
@@ -369,7 +135,7 @@ fn pose_set(members: Vec<&Loose>) -> Result<PoseFrfs, DataError> {
                 return Err(DataError::new(
                     &first.at.file,
                     0,
-                    &format!("pose {} (records 6)", frf_ids::pose_line(&first.pose)),
+                    &format!("pose {} (records 6)", frf_ids::pose_line(&p.pose)),
                     format!(
                         "no FRF of response {} to reference {}",
                         outputs[o].name(),
@@ -395,8 +161,8 @@ fn pose_set(members: Vec<&Loose>) -> Result<PoseFrfs, DataError> {
             }
         }
     }
-    let tau = first.window.tau_s();
-    let s: Vec<C64> = first.lines_hz.iter().map(|&f| s_of(f, tau)).collect();
+    let tau = p.window.tau_s();
+    let s: Vec<C64> = p.lines_hz.iter().map(|&f| s_of(f, tau)).collect();
     let (no, ni) = (outputs.len(), inputs.len());
     let mut data = Vec::with_capacity(s.len() * no * ni);
     for (k, &sk) in s.iter().enumerate() {
@@ -411,15 +177,15 @@ fn pose_set(members: Vec<&Loose>) -> Result<PoseFrfs, DataError> {
             }
         }
     }
-    let receptance = FrfSet::new(first.lines_hz.clone(), no, ni, data).map_err(|e| {
+    let receptance = FrfSet::new(p.lines_hz.clone(), no, ni, data).map_err(|e| {
         first
             .at
-            .fail("record 12", lines_text(&first.lines_hz), e.to_string())
+            .fail("record 12", lines_text(&p.lines_hz), e.to_string())
     })?;
     Ok(PoseFrfs {
-        pose: first.pose,
-        window: first.window,
-        axes: first.axes,
+        pose: p.pose,
+        window: p.window,
+        axes: p.axes,
         records: slot
             .iter()
             .map(|r| r.iter().flatten().map(|l| l.at.clone()).collect())
