@@ -354,7 +354,9 @@ fn pyuff_reads_the_measured_frfs() {
     assert_eq!(sets[0]["type"], 164);
     for (k, (s, r)) in sets[1..].iter().zip(&ours).enumerate() {
         let (pose, input, output) = (k / 9, (k % 9) / 3, k % 3);
-        let node = pose as i64 + 1;
+        // The tool point is one node at every pose (`virtual_frf::TOOL_POINT_NODE`): the pose
+        // ID line tells the poses apart, and a sensor file names the tool point once.
+        let node = i64::from(covalid::calibration::virtual_frf::TOOL_POINT_NODE);
         assert_eq!(s["type"], 58);
         assert_eq!(s["func_type"], 4);
         assert_eq!(

@@ -537,3 +537,131 @@ fn campaign_measure_identify_update() {
         }
     }
 }
+
+/// The MAC of every pair of a `correlate --json` report, pose by pose: (pose's psi, measured
+/// mode, FE mode or its cluster, MAC).
+fn pair_macs(report: &serde_json::Value) -> Vec<(f64, u64, Vec<u64>, f64)> {
+    let mut out = Vec::new();
+    for p in report["poses"].as_array().unwrap() {
+        for x in p["pairs"].as_array().unwrap() {
+            assert_eq!(x["paired_by"], "shape", "{x:#}");
+            let fe = match x["fe_cluster"].as_array().unwrap().as_slice() {
+                [] => vec![x["fe_mode"].as_u64().expect("paired")],
+                c => c.iter().map(|m| m.as_u64().unwrap()).collect(),
+            };
+            out.push((
+                p["pose"]["psi_deg"].as_f64().unwrap(),
+                x["measured_mode"].as_u64().unwrap(),
+                fe,
+                x["mac"].as_f64().expect("a MAC: the shape was measured"),
+            ));
+        }
+    }
+    out
+}
+
+/// Issue 23 item 1, the shapes where `correlate` reads them, end to end: the prototype's twin
+/// struck at the tool point at two tilted poses (`measure --frf`, 1 % noise, seed 1; the tool
+/// point is node 1 at both, as `scenarios/sensors/tool-point.csv` names it), identified with
+/// that sensor set (`identify --sensors --shapes-out --uff-out`), and correlated with the FE
+/// model of the same scenario through the shapes CSV and through the universal file.
+///
+/// Asserted: both routes read (before this round the second pose's records were node 2, and
+/// `identify` refused the sensor set there); every located mode pairs by shape; the lateral
+/// pair's two modes pair with the FE's two lowest, one each, at a MAC of at least
+/// [`LATERAL_MIN_MAC`]; the two routes give the same MACs to 1e-4 (the universal file's six
+/// digits). The tool point's three directions are all the sensors there are, so a MAC here
+/// tells the platform's lateral modes apart (their shapes at the tool point are nearly
+/// orthogonal) but says little of modes the tool point barely moves.
+#[test]
+fn campaign_with_shapes_measure_identify_correlate() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let at = |n: &str| d.join(n).display().to_string();
+    let sensors = "scenarios/sensors/tool-point.csv";
+    let (code, _, e) = run(
+        &[
+            "measure",
+            "--frf",
+            "a3-prototype",
+            "--pose",
+            "0,40,775",
+            "--pose",
+            "120,40,775",
+            "--seed",
+            "1",
+            "--out",
+            &at("t.unv"),
+        ],
+        d,
+    );
+    assert_eq!(code, Some(0), "{e}");
+    let (code, stdout, e) = run(
+        &[
+            "identify",
+            &at("t.unv"),
+            "a3-prototype",
+            "--sensors",
+            sensors,
+            "--out",
+            &at("f.csv"),
+            "--shapes-out",
+            &at("s.csv"),
+            "--uff-out",
+            &at("m.unv"),
+            "--no-rrd",
+        ],
+        d,
+    );
+    assert_eq!(code, Some(0), "{e}");
+    eprintln!("{stdout}");
+    let freqs = at("f.csv");
+    let correlate = |shapes: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "correlate",
+            "a3-prototype",
+            "--measured",
+            &freqs,
+            "--sensors",
+            sensors,
+            "--json",
+            "--no-rrd",
+        ];
+        args.extend_from_slice(shapes);
+        let (code, stdout, e) = run(&args, d);
+        assert_eq!(code, Some(0), "{e}");
+        serde_json::from_str(&stdout).unwrap()
+    };
+    let csv = pair_macs(&correlate(&["--shapes", &at("s.csv")]));
+    let uff = pair_macs(&correlate(&["--uff", &at("m.unv")]));
+    assert_eq!(csv.len(), uff.len());
+    let measured =
+        covalid::calibration::measured::read_frequencies(Path::new(&at("f.csv"))).unwrap();
+    assert_eq!(csv.len(), measured.len(), "every located mode pairs");
+    for (a, b) in csv.iter().zip(&uff) {
+        eprintln!(
+            "psi {} measured mode {}: FE {:?}, MAC {:.6} (CSV), {:.6} (UFF)",
+            a.0, a.1, a.2, a.3, b.3
+        );
+        assert_eq!((a.0, a.1, &a.2), (b.0, b.1, &b.2));
+        assert!((a.3 - b.3).abs() < 1e-4, "{a:?} {b:?}");
+    }
+    for psi in [0.0, 120.0] {
+        let lateral: Vec<_> = csv.iter().filter(|x| x.0 == psi && x.1 <= 2).collect();
+        assert_eq!(lateral.len(), 2, "psi {psi}: {csv:?}");
+        assert_eq!(lateral[0].2, vec![1], "psi {psi}: {lateral:?}");
+        assert_eq!(lateral[1].2, vec![2], "psi {psi}: {lateral:?}");
+        for x in lateral {
+            assert!(x.3 >= LATERAL_MIN_MAC, "{x:?}");
+        }
+    }
+}
+
+/// The least MAC of an identified lateral mode with its FE partner through the tool point's
+/// three directions: 0.999. Measured this round (1 % noise, seed 1): 0.99993 and 0.99978 at
+/// (0, 40, 775), 0.99996 and 0.99996 at (120, 40, 775), CSV and UFF alike; the two FE lateral
+/// modes' autoMAC there is 0.000, so a mode paired with its sibling would score near 0, and
+/// 0.999 leaves about four times the worst measured shortfall (2.2e-4) for another seed's
+/// noise. (The tool point cannot tell the first lateral mode from the third FE mode, 87 Hz:
+/// their autoMAC at it is 1.000; the window in frequency does.)
+const LATERAL_MIN_MAC: f64 = 0.999;

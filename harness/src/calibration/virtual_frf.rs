@@ -12,12 +12,15 @@
 //! was taken (`window exponential tau_s T`, [`frf_ids`]): `covalid correlate --frf` evaluates
 //! the FE model at that very s.
 //!
-//! **Node numbering.** Pose k of the campaign (1-based, in the order given) is node k: the tool
-//! point at that pose is both the response and the reference node of its nine records (driving
-//! point and transfer FRFs at one point, as a universal file writes a driving point). The
-//! directions +X, +Y, +Z are the tool frame's x, y, z (the platform's u, v, w at the pose;
-//! `axes tool` on an ID line). Records are written pose by pose, input x, y, z, and output x, y,
-//! z within each input.
+//! **Node numbering.** The tool point is node [`TOOL_POINT_NODE`] (1) at every pose: one point of
+//! the platform, both the response and the reference node of its nine records (driving point
+//! and transfer FRFs at one point, as a universal file writes a driving point), as a real test
+//! keeps an accelerometer's label from run to run and tells the runs apart by their pose (the
+//! pose ID line). So a sensor file with the tool point's three directions at node 1
+//! (`scenarios/sensors/tool-point.csv` for a tool point at A) names the same node at every pose,
+//! and `identify --sensors` writes the shapes `correlate --sensors` reads. The directions +X,
+//! +Y, +Z are the tool frame's x, y, z (the platform's u, v, w at the pose; `axes tool` on an ID
+//! line). Records are written pose by pose, input x, y, z, and output x, y, z within each input.
 //!
 //! **Noise.** Each value gets complex circular Gaussian noise of standard deviation
 //! `noise_pct` percent of the peak magnitude of the strongest record of its hit (real and
@@ -86,10 +89,13 @@ pub fn tool_point_hammer(
     ))
 }
 
+/// The tool point's node label in the records, at every pose (module notes): 1.
+pub const TOOL_POINT_NODE: i32 = 1;
+
 /// What to measure and how badly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrfCampaign {
-    /// The poses, in order: pose k is node k.
+    /// The poses, in order.
     pub poses: Vec<PoseSpec>,
     /// The band, Hz (None: half the twin's first mode to 1.25 times its
     /// `scenario.tolerances.modes`-th, at each pose).
@@ -106,7 +112,7 @@ pub struct FrfCampaign {
 #[derive(Debug, Clone)]
 pub struct MeasuredFrfPose {
     pub pose: PoseSpec,
-    /// Its node label (pose k: node k).
+    /// The tool point's node label ([`TOOL_POINT_NODE`] at every pose).
     pub node: i32,
     /// The lines, Hz.
     pub lines_hz: Vec<f64>,
@@ -124,7 +130,7 @@ pub fn measure_frf(
     let mut rng = StdRng::seed_from_u64(campaign.seed);
     let unit = Normal::new(0.0, 1.0).expect("the standard normal");
     let mut out = Vec::new();
-    for (k, pose) in campaign.poses.iter().enumerate() {
+    for pose in &campaign.poses {
         let (twin, _) = twin_modes(scenario, pose)?;
         let twin_hz = twin_frequencies_hz(&twin, scenario.tolerances.modes)?;
         let top = twin_hz[scenario.tolerances.modes.min(twin_hz.len()) - 1];
@@ -152,7 +158,7 @@ pub fn measure_frf(
         }
         out.push(MeasuredFrfPose {
             pose: *pose,
-            node: i32::try_from(k + 1).expect("fewer poses than i32 holds"),
+            node: TOOL_POINT_NODE,
             lines_hz,
             hammer,
             twin_hz,
@@ -201,4 +207,35 @@ pub fn records(poses: &[MeasuredFrfPose], campaign: &FrfCampaign) -> Vec<FrfReco
         }
     }
     out
+}
+
+/// What `covalid measure --frf` prints of a campaign of `scenario`: one line for the test, one
+/// a pose.
+pub fn summary(scenario: &Scenario, poses: &[MeasuredFrfPose], campaign: &FrfCampaign) -> String {
+    let mut t = format!(
+        "{}: virtual hammer test of the tool point on the twin at {} poses: 9 receptances (m/N) \
+         a pose, struck and read along the tool frame's x, y, z (the platform's u, v, w), the \
+         windowed H1 at s = 1 / tau + i w, noise {} % of each record's peak (seed {}); the tool \
+         point is node {TOOL_POINT_NODE} at every pose\n",
+        scenario.name,
+        poses.len(),
+        campaign.noise_pct,
+        campaign.seed
+    );
+    for (k, p) in poses.iter().enumerate() {
+        t.push_str(&format!(
+            "  pose {:>2}: ({}, {}, {}), {} lines {:.3} to {:.3} Hz, window tau {:.5} s, \
+             record {:.4} s\n",
+            k + 1,
+            p.pose.psi_deg,
+            p.pose.theta_deg,
+            p.pose.z_mm,
+            p.lines_hz.len(),
+            p.lines_hz[0],
+            p.lines_hz[p.lines_hz.len() - 1],
+            p.hammer.tau_s,
+            p.hammer.record_s
+        ));
+    }
+    t
 }

@@ -4,21 +4,16 @@
 //! rehearsed before the prototype exists. With `--frf`, the tool point's FRFs from the rapier
 //! hammer test instead (see [`crate::calibration::virtual_frf`]), as a universal file.
 
-use super::out;
 use std::{path::PathBuf, process::ExitCode};
-
-use nalgebra::Vector3;
 
 use super::{Failure, parse_pose};
 use crate::{
-    calibration::measured::{self, SensorBody},
-    calibration::sensors,
-    calibration::uff::{self, UffMode, UffNode},
+    calibration::measured,
+    calibration::uff,
     calibration::uff58,
     calibration::virtual_frf::{self, FrfCampaign, measure_frf},
-    calibration::virtual_test::{Campaign, measure},
+    calibration::virtual_test::{self, Campaign, measure},
     scenario::{self, PoseSpec},
-    verification::pose::twin_modes,
 };
 
 #[derive(Debug, Clone, clap::Args)]
@@ -85,13 +80,7 @@ pub struct MeasureArgs {
 
 /// The poses measured: every `--pose`, checked, or the scenario's.
 fn poses(args: &MeasureArgs, scenario: &scenario::Scenario) -> Result<Vec<PoseSpec>, Failure> {
-    if args.pose.is_empty() {
-        return Ok(scenario.poses.clone());
-    }
-    args.pose
-        .iter()
-        .map(|p| scenario::validate_cli_pose(scenario, *p).map_err(Failure::input))
-        .collect()
+    virtual_test::campaign_poses(scenario, &args.pose).map_err(Failure::input)
 }
 
 pub fn run(args: &MeasureArgs) -> Result<ExitCode, Failure> {
@@ -132,7 +121,7 @@ pub fn run(args: &MeasureArgs) -> Result<ExitCode, Failure> {
         None => Vec::new(),
     };
     let campaign = Campaign {
-        poses: poses.clone(),
+        poses,
         modes: args.modes as usize,
         noise_hz: args.noise_hz,
         shape_noise: args.shape_noise,
@@ -165,125 +154,13 @@ pub fn run(args: &MeasureArgs) -> Result<ExitCode, Failure> {
         measured::write_shapes(p, &sensors, &m.shapes).map_err(Failure::input)?;
     }
     if let Some(p) = &args.uff_out {
-        write_uff(p, &scenario, &poses, &campaign, &m).map_err(Failure::input)?;
+        let (nodes, modes) = virtual_test::twin_uff(&scenario, &campaign, &m)
+            .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
+        uff::write(p, &nodes, &modes).map_err(Failure::input)?;
     }
-    out!(
-        "{}: virtual test on the twin at {} poses, {} modes each, frequency noise {} Hz{}",
-        scenario.name,
-        poses.len(),
-        args.modes,
-        args.noise_hz,
-        if sensors.is_empty() {
-            String::new()
-        } else {
-            format!(
-                ", {} sensors (shape noise {})",
-                sensors.len(),
-                args.shape_noise
-            )
-        }
-    );
-    for x in &m.modes {
-        out!(
-            "  ({}, {}, {}) mode {:>2}: {:>10.4} Hz",
-            x.pose.psi_deg,
-            x.pose.theta_deg,
-            x.pose.z_mm,
-            x.mode,
-            x.frequency_hz
-        );
-    }
+    super::emit(&virtual_test::summary(&scenario, &campaign, &m))?;
     eprintln!("frequencies: {}", args.out.display());
     Ok(ExitCode::SUCCESS)
-}
-
-/// The twin's shapes as a universal file: each sensor node's translation vector in the base
-/// frame (the twin's N-segment shape, without noise), node positions at the first pose, mm.
-fn write_uff(
-    path: &std::path::Path,
-    scenario: &scenario::Scenario,
-    poses: &[PoseSpec],
-    campaign: &Campaign,
-    m: &measured::Measurements,
-) -> anyhow::Result<()> {
-    let mut labels: Vec<i64> = campaign.sensors.iter().map(|s| s.node).collect();
-    labels.dedup();
-    labels.sort_unstable();
-    labels.dedup();
-    // Three sensors along base x, y, z at each node's point: the node vector of the twin.
-    let point_of = |label: i64| {
-        campaign
-            .sensors
-            .iter()
-            .find(|s| s.node == label)
-            .expect("a label of the sensors")
-            .clone()
-    };
-    let mut nodes = Vec::new();
-    let mut modes = Vec::new();
-    for (k, pose) in poses.iter().enumerate() {
-        let mut s = scenario.clone();
-        s.tolerances.modes = campaign.modes;
-        let (twin, convergence) = twin_modes(&s, pose)?;
-        let g = &twin.geometry;
-        let triads: Vec<measured::Sensor> = labels
-            .iter()
-            .flat_map(|&l| {
-                let base = point_of(l);
-                let frame = match base.body {
-                    SensorBody::Platform => g.rotation,
-                    SensorBody::Limb(limb) => g.limbs[limb].frame,
-                };
-                // Directions along base x, y, z, written in the body's frame.
-                (0..3).map(move |a| measured::Sensor {
-                    direction: frame.transpose() * Vector3::ith(a, 1.0),
-                    ..base.clone()
-                })
-            })
-            .collect();
-        let at = sensors::twin_at_sensors(&twin, &convergence.levels[0].shapes, &triads);
-        if k == 0 {
-            for (i, &l) in labels.iter().enumerate() {
-                let s = point_of(l);
-                let position = match s.body {
-                    SensorBody::Platform => g.p + g.rotation * s.position_m,
-                    SensorBody::Limb(limb) => {
-                        let lp = &g.limbs[limb];
-                        lp.at(s.position_m.x)
-                            + lp.frame.column(0) * s.position_m.y
-                            + lp.frame.column(1) * s.position_m.z
-                    }
-                };
-                let _ = i;
-                nodes.push(UffNode {
-                    label: l,
-                    position_mm: position * 1e3,
-                });
-            }
-        }
-        for x in m.modes.iter().filter(|x| x.pose == *pose) {
-            let j = x.mode - 1;
-            let values = labels
-                .iter()
-                .enumerate()
-                .map(|(i, &l)| {
-                    (
-                        l,
-                        Vector3::new(at[(3 * i, j)], at[(3 * i + 1, j)], at[(3 * i + 2, j)]),
-                    )
-                })
-                .collect();
-            modes.push(UffMode {
-                pose: Some(*pose),
-                mode: x.mode,
-                frequency_hz: x.frequency_hz,
-                modal_mass: 1.0,
-                damping_ratio: 0.0,
-                values,
-            });
-        }
-    }
-    uff::write(path, &nodes, &modes)
 }
 
 /// `covalid measure --frf`: the virtual hammer test of the tool point's FRFs
@@ -321,30 +198,7 @@ fn run_frf(args: &MeasureArgs) -> Result<ExitCode, Failure> {
     let text =
         uff58::to_text58(&args.out.display().to_string(), &records).map_err(Failure::input)?;
     crate::maps::workplane::write_output(&args.out, &text, args.force).map_err(Failure::input)?;
-    out!(
-        "{}: virtual hammer test of the tool point on the twin at {} poses: 9 receptances (m/N) \
-         a pose, struck and read along the tool frame's x, y, z (the platform's u, v, w), the \
-         windowed H1 at s = 1 / tau + i w, noise {} % of each record's peak (seed {})",
-        scenario.name,
-        measured.len(),
-        args.noise,
-        args.seed
-    );
-    for p in &measured {
-        out!(
-            "  node {:>3}: ({}, {}, {}), {} lines {:.3} to {:.3} Hz, window tau {:.5} s, \
-             record {:.4} s",
-            p.node,
-            p.pose.psi_deg,
-            p.pose.theta_deg,
-            p.pose.z_mm,
-            p.lines_hz.len(),
-            p.lines_hz[0],
-            p.lines_hz[p.lines_hz.len() - 1],
-            p.hammer.tau_s,
-            p.hammer.record_s
-        );
-    }
+    super::emit(&virtual_frf::summary(&scenario, &measured, &campaign))?;
     eprintln!("FRFs: {}", args.out.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -8,6 +8,8 @@
 //! data as measured and the LSFD model of them), over the band; dB is re 1 m/N; phases in
 //! degrees, time dependence e^{i w t}.
 
+use std::path::{Path, PathBuf};
+
 use covalid_numerics::identification::PoleStatus;
 
 use super::PoseIdentification;
@@ -18,6 +20,21 @@ use crate::{
         plot::{PoleMark, StabilisationFigure},
     },
 };
+
+/// The chart of pose `k` (0-based) of `n`: `base` itself for one pose, else
+/// `NAME-pose<k+1>.EXT` beside it.
+pub fn chart_path(base: &Path, k: usize, n: usize) -> PathBuf {
+    if n == 1 {
+        return base.to_path_buf();
+    }
+    let stem = base
+        .file_stem()
+        .map_or("chart".into(), |s| s.to_string_lossy().into_owned());
+    let ext = base
+        .extension()
+        .map_or("png".into(), |s| s.to_string_lossy().into_owned());
+    base.with_file_name(format!("{stem}-pose{}.{ext}", k + 1))
+}
 
 fn mark(s: PoleStatus) -> PoleMark {
     match s {

@@ -3,7 +3,8 @@
 //! `covalid_numerics::identification` (pLSCF poles over the orders, the stabilisation diagram,
 //! the automatic selection, LSFD residues with the output-error pole refinement, the window's
 //! 1 / tau removed), and the modes handed on in the files `correlate` and `update` read
-//! ([`outputs`]), with figures ([`figures`]); [`twin`] identifies the twin's rapier hammer test
+//! ([`outputs`]), with figures ([`figures`]) and the table people read ([`table`]); [`twin`]
+//! identifies the twin's rapier hammer test
 //! by the same method, to measure the estimator's bias against the twin's own modes.
 //!
 //! Everything here is SI: Hz, s, m/N. The kernel's defaults are used throughout (their reasons
@@ -15,13 +16,17 @@ pub mod figures;
 pub mod group;
 pub mod json;
 pub mod outputs;
+pub mod table;
 pub mod twin;
 
 use covalid_numerics::identification::{
     Band, Identification, IdentificationParams, IdentifiedMode, PlscfParams, identify,
 };
 
-use crate::calibration::frf_ids::Window;
+use crate::{
+    calibration::{frf_ids::Window, measured::DataError, uff58},
+    scenario::PoseSpec,
+};
 
 pub use errors::IdentifyError;
 pub use group::{Dof, PoseFrfs, RecordRef, group};
@@ -93,6 +98,50 @@ pub struct PoseIdentification {
     pub band_hz: (f64, f64),
     /// Lines in the band.
     pub band_lines: usize,
+}
+
+/// Read the universal files `files` (their datasets 58) and group their records by pose
+/// ([`group`]); `pose` is `--pose`, for files without pose lines. Poses in the order of their
+/// first record.
+pub fn read_files(files: &[String], pose: Option<PoseSpec>) -> Result<Vec<PoseFrfs>, DataError> {
+    let mut read = Vec::with_capacity(files.len());
+    for f in files {
+        read.push((f.clone(), uff58::read58(std::path::Path::new(f))?));
+    }
+    group(&read, pose)
+}
+
+/// Identify every pose of `grouped`, in order ([`identify_pose`]); the first refusal ends it.
+pub fn identify_poses(
+    grouped: Vec<PoseFrfs>,
+    settings: &IdentifySettings,
+) -> Result<Vec<PoseIdentification>, IdentifyError> {
+    grouped
+        .into_iter()
+        .map(|g| identify_pose(g, settings))
+        .collect()
+}
+
+/// The poses (their ID lines) at which no mode is [`locatable`]: what makes `identify` exit 1
+/// and write no file.
+pub fn unidentified_poses(poses: &[PoseIdentification]) -> Vec<String> {
+    poses
+        .iter()
+        .filter(|p| !p.id.modes.iter().any(locatable))
+        .map(|p| crate::calibration::frf_ids::pose_line(&p.frfs.pose))
+        .collect()
+}
+
+/// What is said when [`unidentified_poses`] lists `failed`.
+pub fn no_mode_message(failed: &[String]) -> String {
+    format!(
+        "no mode identified at {}: no pole was stable (frequency, damping and vector agreeing \
+         with the previous order) over at least {} of the orders, or none that was located to \
+         half its frequency; nothing is written as measured modes. Try a wider band, a higher \
+         --max-order, or look at the chart (--png)",
+        failed.join("; "),
+        covalid_numerics::identification::SelectionParams::default().min_order_share
+    )
 }
 
 /// Identify one pose's FRFs; a refusal names the file, the record or the flag.

@@ -16,6 +16,10 @@
 //! file every node with a sensor needs all three axes (a node vector with an unmeasured axis
 //! written as 0 would read wrongly along any direction), turned into the base frame as dataset
 //! 55's values are; node positions are the sensors' points at the first pose, mm.
+//!
+//! [`write_outputs`] writes the files asked for, all computed before the first is written.
+
+use std::path::{Path, PathBuf};
 
 use covalid_model::kinematics::PoseGeometry;
 use nalgebra::{Matrix3, Vector3};
@@ -24,8 +28,8 @@ use super::PoseIdentification;
 use crate::{
     calibration::{
         frf_ids::{self, Axes},
-        measured::{MeasuredMode, MeasuredShape, Sensor, SensorBody},
-        uff::{UffMode, UffNode},
+        measured::{self, MeasuredMode, MeasuredShape, Sensor, SensorBody},
+        uff::{self, UffMode, UffNode},
     },
     scenario::{PoseSpec, Scenario},
 };
@@ -251,4 +255,97 @@ pub fn uff_modes(
         }
     }
     Ok((nodes, modes))
+}
+
+/// The files an identification writes, each optional (`--out`, `--shapes-out`, `--uff-out`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OutputFiles {
+    /// The frequencies CSV (`correlate --measured`, `update --measured`).
+    pub frequencies: Option<PathBuf>,
+    /// The shapes CSV at the sensors (`--shapes`); needs a scenario and sensors.
+    pub shapes: Option<PathBuf>,
+    /// The shapes as a universal file of datasets 164, 15 and 55 (`--uff`); needs a scenario
+    /// and sensors.
+    pub uff: Option<PathBuf>,
+}
+
+impl OutputFiles {
+    /// Every file named, with the flag that names it.
+    pub fn named(&self) -> Vec<(&'static str, &Path)> {
+        [
+            ("--out", &self.frequencies),
+            ("--shapes-out", &self.shapes),
+            ("--uff-out", &self.uff),
+        ]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect()
+    }
+}
+
+/// The sensors the shapes are read at: their file's name (for refusals) and the sensors.
+#[derive(Debug, Clone, Copy)]
+pub struct SensorSet<'a> {
+    /// The file, as given.
+    pub file: &'a str,
+    /// Its sensors.
+    pub sensors: &'a [Sensor],
+}
+
+/// Write the identified `poses` to `files` (module notes): everything is computed first, so a
+/// refusal (a sensor's node not measured) writes nothing; an existing file is kept unless
+/// `force`. `written` hears of each file written, with what it holds ("frequencies", "shapes",
+/// "shapes (universal file)"). `inputs`: the FRF files, named in the universal file's header.
+/// The shapes need `scenario` (the sensors' frames at each pose) and `sensors`; without them
+/// a shapes file asked for is refused.
+pub fn write_outputs(
+    files: &OutputFiles,
+    scenario: Option<&Scenario>,
+    sensors: SensorSet<'_>,
+    inputs: &[String],
+    poses: &[PoseIdentification],
+    force: bool,
+    written: &mut dyn FnMut(&str, &Path),
+) -> anyhow::Result<()> {
+    let need = || {
+        scenario.ok_or_else(|| {
+            anyhow::anyhow!(
+                "--shapes-out and --uff-out need SCENARIO after the files: the sensors are \
+                 placed on the machine's platform and limbs at each pose by its inverse position"
+            )
+        })
+    };
+    let shapes = match &files.shapes {
+        Some(_) => Some(
+            sensor_shapes(poses, need()?, sensors.sensors, sensors.file)
+                .map_err(|e| anyhow::anyhow!(e))?,
+        ),
+        None => None,
+    };
+    let node_vectors = match &files.uff {
+        Some(_) => Some(
+            uff_modes(poses, need()?, sensors.sensors, sensors.file)
+                .map_err(|e| anyhow::anyhow!(e))?,
+        ),
+        None => None,
+    };
+    if let Some(p) = &files.frequencies {
+        measured::write_frequencies_as(p, &measured_modes(poses), force)?;
+        written("frequencies", p);
+    }
+    if let (Some(p), Some(shapes)) = (&files.shapes, shapes) {
+        measured::write_shapes_as(p, sensors.sensors, &shapes, force)?;
+        written("shapes", p);
+    }
+    if let (Some(p), Some((nodes, modes))) = (&files.uff, node_vectors) {
+        uff::write_as(
+            p,
+            &nodes,
+            &modes,
+            &format!("identified (covalid identify {})", inputs.join(" ")),
+            force,
+        )?;
+        written("shapes (universal file)", p);
+    }
+    Ok(())
 }
