@@ -30,13 +30,15 @@ fn describe(v: &Verdict) -> String {
         .iter()
         .map(|m| {
             format!(
-                "mode {}: N {:?}, FFT {:?} ({:?} %), ESPRIT {:?} ({:?} %){}",
+                "mode {}: N {:?}, FFT {:?} ({:?} %), ESPRIT {:?} ({:?} %), pLSCF {:?} ({:?} %){}",
                 m.mode,
                 m.twin_eigen_hz,
                 m.twin_fft_hz,
                 m.fft_gap_pct,
                 m.twin_esprit_hz,
                 m.esprit_gap_pct,
+                m.twin_plscf_hz,
+                m.plscf_gap_pct,
                 if m.pass {
                     String::new()
                 } else {
@@ -78,7 +80,9 @@ fn the_whole_verdict_agrees_at_home_and_on_the_edge() {
             describe(&v.verdict)
         );
         for m in &v.verdict.modes {
-            assert!(m.twin_fft_hz.is_some() && m.twin_esprit_hz.is_some());
+            assert!(
+                m.twin_fft_hz.is_some() && m.twin_esprit_hz.is_some() && m.twin_plscf_hz.is_some()
+            );
         }
     }
 }
@@ -107,7 +111,13 @@ fn rapier_only_error(s: &Scenario, pick: impl Fn(&SpringKind) -> bool) -> Verdic
     let mut result = twin::run(wrong, convergence, &config);
     // The lumped model the verdict reads is the correct one: only rapier saw the error.
     result.twin = lumped;
-    let verdict = compare(&s.params, &fe, &result, &s.tolerances);
+    let verdict = compare(
+        &s.params,
+        &fe,
+        &result,
+        &s.tolerances,
+        config.sim.stiffness_damping_s,
+    );
     assert!(
         !verdict.pass,
         "{}: rapier-only error passed:\n{}",
@@ -118,13 +128,23 @@ fn rapier_only_error(s: &Scenario, pick: impl Fn(&SpringKind) -> bool) -> Verdic
         assert!(
             m.failures
                 .iter()
-                .all(|f| f.contains("FFT") || f.contains("ESPRIT")),
+                .all(|f| f.contains("FFT") || f.contains("ESPRIT") || f.contains("pLSCF")),
             "{} mode {}: {:?}",
             s.name,
             m.mode,
             m.failures
         );
     }
+    // The third estimate, the pLSCF identification of the same test, sees it too.
+    assert!(
+        verdict
+            .modes
+            .iter()
+            .any(|m| m.failures.iter().any(|f| f.contains("pLSCF"))),
+        "{}: the pLSCF rows passed a rapier-only error:\n{}",
+        s.name,
+        describe(&verdict)
+    );
     verdict
 }
 

@@ -550,6 +550,12 @@ fn run_json_has_the_documented_fields() {
             <= 1.5
     );
     assert_eq!(v["twin"]["refinements"], serde_json::json!([10, 20, 40]));
+    // The pLSCF identification of the impulse test: its settings and modes, undamped test.
+    let id = &v["twin"]["time_domain"]["plscf"];
+    assert_eq!(id["lines"], 400, "{id}");
+    assert!(id["error"].is_null(), "{id}");
+    assert!(id["modes"].as_array().unwrap().len() >= 6, "{id}");
+    assert_eq!(v["twin"]["time_domain"]["stiffness_damping_s"], 0.0);
     assert!(!v["rows"].as_array().unwrap().is_empty());
     let modes = v["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 6);
@@ -559,13 +565,18 @@ fn run_json_has_the_documented_fields() {
             "twin_eigen_hz",
             "twin_fft_hz",
             "twin_esprit_hz",
+            "twin_plscf_hz",
+            "twin_plscf_damping_ratio",
             "mac",
             "eigen_gap_pct",
             "fft_gap_pct",
+            "plscf_gap_pct",
         ] {
             assert!(m[key].as_f64().is_some(), "{key} missing in {m}");
         }
         assert_eq!(m["pass"], true, "{m}");
+        // An undamped test: its damping is reported, not judged.
+        assert!(m["twin_test_damping_ratio"].is_null(), "{m}");
     }
 }
 

@@ -107,15 +107,101 @@ fn the_twin_by_the_same_estimator() {
             assert_eq!(missed, 0, "{}", c.scenario);
             assert!(df < 1e-2, "{}: {df:e}", c.scenario);
         } else if c.scenario == "z3-3prs" {
-            // FIXME: the 3-PRS's rapier test gives no pole within 2 % of its three lowest.
+            // FIXME: the 3-PRS's rapier hammer test gives no pole within 2 % of its three
+            // lowest. Found this round: its poles move by tens of percent with rapier's
+            // Gauss-Seidel sweeps: at the 2 this test's rig takes the lowest identified mode is
+            // 51.20 Hz (22 % above the twin's 41.80 Hz at (60, 40, 775)); at 4, 31.63, 34.91
+            // and 61.33 Hz (24 to 28 % below the twin's 41.80, 46.34, 85.59 Hz). Not the band,
+            // the window, tau, the lines or the record: the exact receptance on the same lines
+            // under the same window gives them within 1.3e-3. Not the step: `run`'s impulse
+            // test of the same twin at the same step, without the machine's dampers, rings
+            // within 0.3 % at 2 sweeps and 0.016 % at 4. So the velocity solver has not
+            // converged on the damped springs (c = 2 zeta k / omega at 100 Hz on every joint
+            // and rail: c / k = 9.5e-5 s, 63 times the substep); whether more sweeps converge
+            // it was not measured this round. `measure --frf` and `frf`'s hammer test of the
+            // 3-PRS share it.
             let (_, missed) = worst(&c, "rapier", &|t| t < 3, &|p, t| p.freq_error(t));
             assert_eq!(missed, 3, "{}: fixed? then assert its errors", c.scenario);
+            let rapier = c.sources.iter().find(|s| s.name == "rapier").unwrap();
+            let lowest = rapier.identification.id.modes[0].freq_hz;
+            assert!(
+                (lowest / c.twin[0].freq_hz - 1.0).abs() > 0.2,
+                "{}: the lowest rapier mode {lowest} Hz is no longer 20 % or more from the \
+                 twin's {} Hz: fixed?",
+                c.scenario,
+                c.twin[0].freq_hz
+            );
         }
         assert!(
             c.damped,
             "{}: the suite's machines all have dampers",
             c.scenario
         );
+    }
+}
+
+/// `run`'s impulse test identified by the same estimator, where the test is damped
+/// (`verification::identified`): the prototype at (60, 40, 775) with the twin's
+/// stiffness-proportional damping `twin.damping_ratio = 0.002` at its first mode (the suite's
+/// tests are undamped). Each compared mode's reference is the twin's complex mode under
+/// c = beta k, zeta_j = beta omega_j / 2 exactly; its pLSCF frequency and damping rows must be
+/// there and pass the scenario's tolerances (the damping's absolute: rapier dissipates of its
+/// own, which the identified damping must show as a positive excess), and the undamped default
+/// must have no damping row (its damping is reported, not judged).
+#[test]
+fn the_impulse_test_identified_with_its_damping() {
+    use covalid::verification::pose::validate_pose;
+    let mut s = scenario::load("a3-prototype").unwrap();
+    let pose = covalid::scenario::PoseSpec {
+        psi_deg: 60.0,
+        theta_deg: 40.0,
+        z_mm: 775.0,
+    };
+    let undamped = validate_pose(&s, &pose).unwrap();
+    s.twin.damping_ratio = 0.002;
+    let v = validate_pose(&s, &pose).unwrap();
+    let beta = v.config.as_ref().unwrap().sim.stiffness_damping_s;
+    assert!(beta > 0.0);
+    let pairs: Vec<_> = v
+        .verdict
+        .modes
+        .iter()
+        .zip(&undamped.verdict.modes)
+        .collect();
+    // Every mode's numbers first (the README and the tolerance's reason quote them).
+    for (m, u) in &pairs {
+        eprintln!(
+            "mode {}: f {:.3} Hz: zeta {:.6}, pLSCF {:?} (gap {:?}), f gap {:?} % | undamped \
+             test: zeta {:?}, f gap {:?} %",
+            m.mode,
+            m.twin_eigen_hz.unwrap(),
+            m.twin_test_damping_ratio.unwrap(),
+            m.twin_plscf_damping_ratio,
+            m.plscf_damping_gap,
+            m.plscf_gap_pct,
+            u.twin_plscf_damping_ratio,
+            u.plscf_gap_pct,
+        );
+    }
+    for (m, u) in pairs {
+        let f0 = m.twin_eigen_hz.unwrap();
+        let zeta = m.twin_test_damping_ratio.unwrap();
+        assert!((zeta / (0.5 * beta * std::f64::consts::TAU * f0) - 1.0).abs() < 1e-12);
+        for q in [
+            format!("f{}: twin pLSCF", m.mode),
+            format!("zeta{}: |twin pLSCF", m.mode),
+        ] {
+            let c = m.checks.iter().find(|c| c.quantity.starts_with(&q));
+            assert!(c.is_some_and(|c| c.pass), "{q}: {c:?}");
+        }
+        // The identified damping sits above the twin's own, by what rapier dissipates.
+        assert!(m.plscf_damping_gap.unwrap() > 0.0, "mode {}", m.mode);
+        assert!(
+            !u.checks.iter().any(|c| c.quantity.starts_with("zeta")),
+            "an undamped test's damping is not judged: {:?}",
+            u.checks
+        );
+        assert!(u.twin_test_damping_ratio.is_none());
     }
 }
 

@@ -459,14 +459,14 @@ pub fn log_twin(rec: &RecordingStream, v: &PoseValidation) -> anyhow::Result<()>
 pub fn verdict_markdown(scenario: &Scenario, v: &PoseValidation) -> String {
     let t = &scenario.tolerances;
     let mut s = format!(
-        "# {} at psi {} deg, theta {} deg, z {} mm\n\n| mode | FE Hz | twin N Hz | twin inf Hz (+/-) | inf-FE % | N-FE % | FFT Hz | FFT-N % | ESPRIT Hz | ESP-N % | MAC | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "# {} at psi {} deg, theta {} deg, z {} mm\n\n| mode | FE Hz | twin N Hz | twin inf Hz (+/-) | inf-FE % | N-FE % | FFT Hz | FFT-N % | ESPRIT Hz | ESP-N % | pLSCF Hz | pLS-N % | MAC | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         scenario.name, v.pose.psi_deg, v.pose.theta_deg, v.pose.z_mm
     );
     let opt = |x: Option<f64>, p: usize| x.map_or("-".to_string(), |v| format!("{v:.p$}"));
     let sig = |x: Option<f64>, p: usize| x.map_or("-".to_string(), |v| format!("{v:+.p$}"));
     for m in &v.verdict.modes {
         s.push_str(&format!(
-            "| {} | {:.3} | {} | {} (+/- {}) | {} | {} | {} | {} | {} | {} | {:.4} | {} |\n",
+            "| {} | {:.3} | {} | {} (+/- {}) | {} | {} | {} | {} | {} | {} | {} | {} | {:.4} | {} |\n",
             m.mode,
             m.fe_hz,
             opt(m.twin_eigen_hz, 3),
@@ -478,6 +478,8 @@ pub fn verdict_markdown(scenario: &Scenario, v: &PoseValidation) -> String {
             sig(m.fft_gap_pct, 4),
             opt(m.twin_esprit_hz, 3),
             sig(m.esprit_gap_pct, 4),
+            opt(m.twin_plscf_hz, 3),
+            sig(m.plscf_gap_pct, 4),
             m.mac,
             if m.pass {
                 "pass".into()
@@ -488,13 +490,14 @@ pub fn verdict_markdown(scenario: &Scenario, v: &PoseValidation) -> String {
     }
     let sh = &v.verdict.shapes;
     s.push_str(&format!(
-        "\nShapes: largest off-diagonal MAC {:.4}; cross-orthogonality smallest diagonal {:.4}, largest off-diagonal {:.4}.\n\nTolerances: |inf - FE| <= {} %, |FFT - N| <= {} %, |ESPRIT - N| <= {} %, MAC >= {}.\n\n**Verdict: {}**\n",
+        "\nShapes: largest off-diagonal MAC {:.4}; cross-orthogonality smallest diagonal {:.4}, largest off-diagonal {:.4}.\n\nTolerances: |inf - FE| <= {} %, |FFT - N| <= {} %, |ESPRIT - N| <= {} %, |pLSCF - N| <= {} %, MAC >= {}.\n\n**Verdict: {}**\n",
         sh.largest_off_diagonal_mac,
         sh.cross_orthogonality_min_diagonal,
         sh.cross_orthogonality_max_off_diagonal,
         t.eigen_vs_fe_pct,
         t.fft_vs_eigen_pct,
         t.esprit_vs_eigen_pct,
+        t.plscf_vs_eigen_pct,
         t.mac_min,
         verdict_word(&v.verdict)
     ));

@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::{
     check::Row,
-    verdict::{ModeComparison, ShapeCorrelation},
+    verdict::{ImpulseIdentificationReport, ModeComparison, ShapeCorrelation},
 };
 use crate::{
     scenario::{PoseSpec, Scenario},
@@ -60,6 +60,11 @@ pub struct TimeDomainReport {
     pub impulse_angular_n_m_s: [f64; 3],
     pub stiffest_spring: String,
     pub stiffest_omega_h: f64,
+    /// The test's stiffness-proportional damping beta (c = beta k), s; 0: undamped.
+    pub stiffness_damping_s: f64,
+    /// The test identified by pLSCF (`verification::identified`): band, lines, window,
+    /// outputs, orders and every identified mode.
+    pub plscf: Option<ImpulseIdentificationReport>,
 }
 
 /// The tolerances the verdict used.
@@ -69,6 +74,8 @@ pub struct TolerancesReport {
     pub eigen_vs_fe_pct: f64,
     pub fft_vs_eigen_pct: f64,
     pub esprit_vs_eigen_pct: f64,
+    pub plscf_vs_eigen_pct: f64,
+    pub plscf_damping_abs: f64,
     pub mac_min: f64,
     pub pairing_window: f64,
     pub cluster_gap: f64,
@@ -96,6 +103,8 @@ impl RunReport {
                     impulse_angular_n_m_s: time.impulse.angular_n_m_s.into(),
                     stiffest_spring: c.stiffest_spring.0.clone(),
                     stiffest_omega_h: c.stiffest_spring.1 * sim.dt_s / sim.substeps as f64,
+                    stiffness_damping_s: sim.stiffness_damping_s,
+                    plscf: v.verdict.impulse_identification.clone(),
                 }
             });
         Self {
@@ -115,6 +124,8 @@ impl RunReport {
                 eigen_vs_fe_pct: t.eigen_vs_fe_pct,
                 fft_vs_eigen_pct: t.fft_vs_eigen_pct,
                 esprit_vs_eigen_pct: t.esprit_vs_eigen_pct,
+                plscf_vs_eigen_pct: t.plscf_vs_eigen_pct,
+                plscf_damping_abs: t.plscf_damping_abs,
                 mac_min: t.mac_min,
                 pairing_window: crate::verification::compare::PAIRING_WINDOW,
                 cluster_gap: crate::verification::compare::CLUSTER_GAP,

@@ -132,6 +132,19 @@ pub struct ModeComparison {
     /// The ESPRIT pole of its modal coordinate nearest the twin eigenfrequency.
     pub twin_esprit_hz: Option<f64>,
     pub twin_esprit_damping_ratio: Option<f64>,
+    /// The pLSCF identification of the whole impulse test: the identified mode nearest the twin
+    /// eigenfrequency (|s| / (2 pi), the window's 1 / tau removed), Hz.
+    pub twin_plscf_hz: Option<f64>,
+    /// Its damping ratio (-Re s / |s|, the window's 1 / tau removed).
+    pub twin_plscf_damping_ratio: Option<f64>,
+    /// Its frequency's spread over the stabilisation diagram's orders, Hz.
+    pub twin_plscf_std_hz: Option<f64>,
+    /// The lowest and highest model order of its cluster in the diagram.
+    pub twin_plscf_orders: Option<[usize; 2]>,
+    /// The twin's complex mode's damping ratio under the impulse test's own damping
+    /// (c = beta k: zeta = beta omega / 2); None for an undamped test, whose damping is not
+    /// judged.
+    pub twin_test_damping_ratio: Option<f64>,
     /// (twin extrapolated - FE) / FE, percent: the verdict's eigen gap.
     pub eigen_gap_pct: Option<f64>,
     /// (twin at N - FE) / FE, percent: the lumping bias, for reference.
@@ -142,6 +155,10 @@ pub struct ModeComparison {
     pub fft_gap_pct: Option<f64>,
     /// (twin ESPRIT - twin eigen) / twin eigen, percent.
     pub esprit_gap_pct: Option<f64>,
+    /// (twin pLSCF - twin eigen) / twin eigen, percent.
+    pub plscf_gap_pct: Option<f64>,
+    /// twin pLSCF damping ratio - the complex mode's (a damped test only).
+    pub plscf_damping_gap: Option<f64>,
     /// The paired MAC (smallest squared principal cosine of the group's subspaces).
     pub mac: f64,
     pub pass: bool,
@@ -165,10 +182,70 @@ pub struct ShapeCorrelation {
     pub cross_orthogonality_max_off_diagonal: f64,
 }
 
+/// The pLSCF identification of the impulse test (`verification::identified`), as it ran.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct ImpulseIdentificationReport {
+    /// The band, Hz.
+    pub band_hz: [f64; 2],
+    /// Lines over the band.
+    pub lines: usize,
+    /// The exponential window's time constant, s (its 1 / tau removed from every pole).
+    pub tau_s: f64,
+    /// The twin modes (1-based, at N segments) whose modal coordinates are the outputs.
+    pub channels: Vec<usize>,
+    /// The highest model order of the stabilisation diagram (orders 1 to it).
+    pub max_order: usize,
+    /// Every identified mode: frequency (Hz), damping ratio, spread over orders (Hz), the
+    /// orders its cluster spans.
+    pub modes: Vec<IdentifiedModeReport>,
+    /// Why the estimator refused the data, if it did (then `modes` is empty).
+    pub error: Option<String>,
+}
+
+/// One mode of [`ImpulseIdentificationReport`].
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct IdentifiedModeReport {
+    pub frequency_hz: f64,
+    pub damping_ratio: f64,
+    pub std_hz: f64,
+    pub orders: [usize; 2],
+}
+
+impl ImpulseIdentificationReport {
+    /// The report of one identification.
+    pub fn of(id: &crate::verification::identified::ImpulseIdentification) -> Self {
+        let (modes, error) = match &id.modes {
+            Ok(m) => (
+                m.iter()
+                    .map(|p| IdentifiedModeReport {
+                        frequency_hz: p.freq_hz,
+                        damping_ratio: p.damping_ratio,
+                        std_hz: p.std_hz,
+                        orders: [p.orders.0, p.orders.1],
+                    })
+                    .collect(),
+                None,
+            ),
+            Err(e) => (Vec::new(), Some(e.clone())),
+        };
+        Self {
+            band_hz: [id.band_hz.0, id.band_hz.1],
+            lines: id.lines,
+            tau_s: id.tau_s,
+            channels: id.channels.iter().map(|c| c + 1).collect(),
+            max_order: id.max_order,
+            modes,
+            error,
+        }
+    }
+}
+
 /// The whole comparison at one pose.
 #[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct Verdict {
     pub modes: Vec<ModeComparison>,
     pub shapes: ShapeCorrelation,
+    /// The pLSCF identification of the impulse test (None without one).
+    pub impulse_identification: Option<ImpulseIdentificationReport>,
     pub pass: bool,
 }

@@ -559,6 +559,9 @@ pub struct RawValidation {
     pub eigen_vs_fe_pct: f64,
     pub fft_vs_eigen_pct: f64,
     pub esprit_vs_eigen_pct: f64,
+    pub plscf_vs_eigen_pct: f64,
+    /// An absolute damping-ratio difference (not a percent).
+    pub plscf_damping_abs: f64,
     pub mac_min: f64,
 }
 
@@ -570,6 +573,10 @@ impl Default for RawValidation {
             eigen_vs_fe_pct: 0.01,
             fft_vs_eigen_pct: 0.06,
             esprit_vs_eigen_pct: 0.06,
+            // The reasons for these two defaults: `verification::identified`'s
+            // DEFAULT_PLSCF_VS_EIGEN_PCT and DEFAULT_PLSCF_DAMPING_ABS.
+            plscf_vs_eigen_pct: crate::verification::identified::DEFAULT_PLSCF_VS_EIGEN_PCT,
+            plscf_damping_abs: crate::verification::identified::DEFAULT_PLSCF_DAMPING_ABS,
             mac_min: 0.999,
         }
     }

@@ -272,6 +272,8 @@ pub(super) fn validate(
         eigen_vs_fe_pct: c.positive("validation.eigen_vs_fe_pct", v.eigen_vs_fe_pct)?,
         fft_vs_eigen_pct: c.positive("validation.fft_vs_eigen_pct", v.fft_vs_eigen_pct)?,
         esprit_vs_eigen_pct: c.positive("validation.esprit_vs_eigen_pct", v.esprit_vs_eigen_pct)?,
+        plscf_vs_eigen_pct: c.positive("validation.plscf_vs_eigen_pct", v.plscf_vs_eigen_pct)?,
+        plscf_damping_abs: c.positive("validation.plscf_damping_abs", v.plscf_damping_abs)?,
         mac_min: c.within(
             "validation.mac_min",
             v.mac_min,

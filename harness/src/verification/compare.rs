@@ -15,8 +15,10 @@
 //!    (Richardson from N, 2N, 4N), which removes the twin's own 1/N^2 lumping bias and leaves
 //!    what the two models disagree on.
 //! 3. **The time domain.** The rapier twin's response, separated into its modes by the modal
-//!    filter, gives one frequency per mode from the FFT and one from ESPRIT; both are judged
-//!    against the N-segment twin's own eigenfrequency (what rapier integrates).
+//!    filter, gives one frequency per mode from the FFT, one from ESPRIT and one from the
+//!    pLSCF identification of the whole test ([`crate::verification::identified`]); each is
+//!    judged against the N-segment twin's own eigenfrequency (what rapier integrates), and the
+//!    pLSCF's damping ratio against the twin's complex mode where the test is damped.
 
 use covalid_model::{
     Analysis, Params,
@@ -25,7 +27,9 @@ use covalid_model::{
 };
 use nalgebra::{DMatrix, DVector};
 
-pub use crate::report::verdict::{Check, ModeComparison, Rule, ShapeCorrelation, Verdict};
+pub use crate::report::verdict::{
+    Check, ImpulseIdentificationReport, ModeComparison, Rule, ShapeCorrelation, Verdict,
+};
 use crate::{
     correlation,
     signal::{
@@ -38,7 +42,17 @@ use crate::{
         convergence::Convergence,
         lumped::{LumpedTwin, Point},
     },
+    verification::identified::{ImpulseIdentification, identify_impulse},
 };
+
+/// The impulse test a verdict judges: the rapier run, and the stiffness-proportional damping
+/// it ran with (`SimParams::stiffness_damping_s`, beta in c = beta k, s; 0 for an undamped
+/// test), which sets the twin's complex modes the identified damping is judged against.
+#[derive(Debug, Clone, Copy)]
+pub struct ImpulseTest<'a> {
+    pub time: &'a TimeDomain,
+    pub stiffness_damping_s: f64,
+}
 
 /// The scenario's agreement tolerances (`[validation]`), each with its reason in the file.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,6 +65,11 @@ pub struct Tolerances {
     pub fft_vs_eigen_pct: f64,
     /// Largest |twin ESPRIT - twin eigen (N)| / twin eigen, percent.
     pub esprit_vs_eigen_pct: f64,
+    /// Largest |twin pLSCF - twin eigen (N)| / twin eigen, percent.
+    pub plscf_vs_eigen_pct: f64,
+    /// Largest |twin pLSCF damping ratio - the twin's complex mode's| (a damping ratio, judged
+    /// only where the impulse test is damped, `twin.damping_ratio` > 0).
+    pub plscf_damping_abs: f64,
     /// Smallest paired MAC (FE mode against its twin partner; close groups as subspaces).
     pub mac_min: f64,
 }
@@ -322,14 +341,24 @@ fn time_domain(
     (fft, pole)
 }
 
-/// Pair and judge the FE model against the whole twin (its modes and its impulse test).
-pub fn compare(params: &Params, fe: &Analysis, twin: &TwinResult, tol: &Tolerances) -> Verdict {
+/// Pair and judge the FE model against the whole twin (its modes and its impulse test, run
+/// with the stiffness-proportional damping `stiffness_damping_s`, s).
+pub fn compare(
+    params: &Params,
+    fe: &Analysis,
+    twin: &TwinResult,
+    tol: &Tolerances,
+    stiffness_damping_s: f64,
+) -> Verdict {
     compare_with(
         params,
         fe,
         &twin.twin,
         &twin.convergence,
-        twin.time.as_ref(),
+        twin.time.as_ref().map(|time| ImpulseTest {
+            time,
+            stiffness_damping_s,
+        }),
         tol,
     )
 }
@@ -342,9 +371,10 @@ pub fn compare_with(
     fe: &Analysis,
     lumped: &LumpedTwin,
     convergence: &Convergence,
-    time: Option<&TimeDomain>,
+    test: Option<ImpulseTest<'_>>,
     tol: &Tolerances,
 ) -> Verdict {
+    let time = test.map(|t| t.time);
     let count = tol.modes.min(fe.modes.len());
     let coords = CommonCoordinates::new(params, fe);
     let w = &coords.weights;
@@ -383,6 +413,9 @@ pub fn compare_with(
         }
     }
     let mut solved = Vec::new();
+    let identified: Option<ImpulseIdentification> =
+        time.map(|t| identify_impulse(t, &eigen.frequencies_hz, count));
+    let beta = test.map_or(0.0, |t| t.stiffness_damping_s);
     let modes: Vec<ModeComparison> = (0..count)
         .map(|i| {
             let f = fe_hz[i];
@@ -399,6 +432,15 @@ pub fn compare_with(
                 }
                 _ => (None, None),
             };
+            let plscf = identified
+                .as_ref()
+                .zip(twin_eigen_hz)
+                .and_then(|(id, f0)| id.nearest(f0, PAIRING_WINDOW));
+            // The twin's complex mode under c = beta K: zeta = beta omega / 2 (module notes of
+            // `identified`); only a damped test has one to judge against.
+            let test_damping = twin_eigen_hz
+                .filter(|_| beta > 0.0)
+                .map(|f0| 0.5 * beta * std::f64::consts::TAU * f0);
             let eigen_gap_pct = track.map(|t| pct(t.extrapolated_hz, f));
             let extrapolation_error_pct = track.map(|t| 100.0 * t.error_estimate_hz / f);
             let fft_gap_pct = fft.zip(twin_eigen_hz).map(|(a, b)| pct(a, b));
@@ -463,6 +505,34 @@ pub fn compare_with(
                     tol.esprit_vs_eigen_pct,
                     &none("ESPRIT pole"),
                 ));
+                let none_identified = match identified.as_ref().map(|id| &id.modes) {
+                    Some(Err(e)) if partner.is_some() => {
+                        format!("the pLSCF identification of the impulse test failed: {e}")
+                    }
+                    _ => none("pLSCF mode"),
+                };
+                checks.push(Check::relative(
+                    format!("f{j}: twin pLSCF vs twin eigen"),
+                    &source,
+                    twin_eigen_hz,
+                    plscf.map(|p| p.freq_hz),
+                    tol.plscf_vs_eigen_pct,
+                    &none_identified,
+                ));
+                if let Some(zeta) = test_damping {
+                    checks.push(Check::bound(
+                        format!("zeta{j}: |twin pLSCF - twin complex mode|"),
+                        &format!(
+                            "twin complex mode at N = {} under c = beta k (zeta = beta omega / 2 \
+                             = {zeta:.3e})",
+                            levels[0]
+                        ),
+                        plscf.map(|p| (p.damping_ratio - zeta).abs()),
+                        Rule::AtMost,
+                        tol.plscf_damping_abs,
+                        &none_identified,
+                    ));
+                }
             }
             checks.push(Check::bound(
                 format!("MAC mode {j}: FE vs twin"),
@@ -486,11 +556,18 @@ pub fn compare_with(
                 twin_fft_hz: fft,
                 twin_esprit_hz: pole.map(|p| p.0),
                 twin_esprit_damping_ratio: pole.map(|p| p.1),
+                twin_plscf_hz: plscf.map(|p| p.freq_hz),
+                twin_plscf_damping_ratio: plscf.map(|p| p.damping_ratio),
+                twin_plscf_std_hz: plscf.map(|p| p.std_hz),
+                twin_plscf_orders: plscf.map(|p| [p.orders.0, p.orders.1]),
+                twin_test_damping_ratio: test_damping,
                 eigen_gap_pct,
                 discretisation_gap_pct: twin_eigen_hz.map(|t| pct(t, f)),
                 extrapolation_error_pct,
                 fft_gap_pct,
                 esprit_gap_pct,
+                plscf_gap_pct: plscf.zip(twin_eigen_hz).map(|(p, b)| pct(p.freq_hz, b)),
+                plscf_damping_gap: plscf.zip(test_damping).map(|(p, z)| p.damping_ratio - z),
                 mac: paired_mac[i],
                 pass: failures.is_empty(),
                 checks,
@@ -503,6 +580,7 @@ pub fn compare_with(
     Verdict {
         modes,
         shapes,
+        impulse_identification: identified.as_ref().map(ImpulseIdentificationReport::of),
         pass,
     }
 }

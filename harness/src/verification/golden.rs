@@ -35,6 +35,8 @@ pub const TWIN_EIGEN_TOLERANCE: f64 = 1e-7;
 /// for a given build (one world per run, no threads inside), but the peak refinement and the
 /// ESPRIT pole amplify rounding of 1e-16 in the samples to about 1e-12; 1e-6 leaves a margin
 /// for a different compiler's float contraction and still shows any change to the integration.
+/// The pLSCF identification's frequencies take it too: its least squares and eigenvalues are
+/// conditioned as ESPRIT's on the same samples (the refined poles move by rounding only).
 pub const TWIN_TIME_TOLERANCE: f64 = 1e-6;
 
 /// Relative tolerance of the references' computed values (frequencies of the FE model, or its
@@ -57,6 +59,10 @@ pub struct GoldenPose {
     /// ... from the FFT and ESPRIT of the impulse test (null: no time domain).
     pub twin_fft_hz: Vec<Option<f64>>,
     pub twin_esprit_hz: Vec<Option<f64>>,
+    /// ... from the pLSCF identification of the impulse test (absent in files blessed before
+    /// it: read as an empty list, which fails until `--bless` records it).
+    #[serde(default)]
+    pub twin_plscf_hz: Vec<Option<f64>>,
 }
 
 /// One reference's computed value.
@@ -210,7 +216,7 @@ pub fn pose_rows(scenario: &str, golden: Option<&Golden>, now: &GoldenPose) -> V
     let by = golden.map_or("no golden file", |g| g.blessed_with.as_str());
     let some = |v: &[f64]| v.iter().map(|x| Some(*x)).collect::<Vec<_>>();
     type List = Vec<Option<f64>>;
-    let lists: [(&str, Option<List>, List, f64); 5] = [
+    let lists: [(&str, Option<List>, List, f64); 6] = [
         (
             "FE frequencies",
             old.map(|p| some(&p.fe_hz)),
@@ -239,6 +245,12 @@ pub fn pose_rows(scenario: &str, golden: Option<&Golden>, now: &GoldenPose) -> V
             "twin ESPRIT frequencies",
             old.map(|p| p.twin_esprit_hz.clone()),
             now.twin_esprit_hz.clone(),
+            TWIN_TIME_TOLERANCE,
+        ),
+        (
+            "twin pLSCF frequencies",
+            old.map(|p| p.twin_plscf_hz.clone()),
+            now.twin_plscf_hz.clone(),
             TWIN_TIME_TOLERANCE,
         ),
     ];
@@ -330,6 +342,7 @@ pub fn keep_rounding(old: Option<&Golden>, mut new: Golden) -> Golden {
         keep(&o.twin_extrapolated_hz, &mut p.twin_extrapolated_hz);
         keep(&o.twin_fft_hz, &mut p.twin_fft_hz);
         keep(&o.twin_esprit_hz, &mut p.twin_esprit_hz);
+        keep(&o.twin_plscf_hz, &mut p.twin_plscf_hz);
     }
     for r in &mut new.references {
         if let Some(o) = old.references.iter().find(|q| q.index == r.index)
@@ -383,6 +396,11 @@ pub fn diff(path: &Path, old: Option<&Golden>, new: &Golden) -> Vec<String> {
                 "twin ESPRIT",
                 o.twin_esprit_hz.clone(),
                 p.twin_esprit_hz.clone(),
+            ),
+            (
+                "twin pLSCF",
+                o.twin_plscf_hz.clone(),
+                p.twin_plscf_hz.clone(),
             ),
         ] {
             let n = a.len().max(b.len());

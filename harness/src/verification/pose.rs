@@ -282,7 +282,7 @@ pub fn validate_pose(
             convergence,
             time: None,
         };
-        let verdict = compare::compare(params, &fe, &twin, &scenario.tolerances);
+        let verdict = compare::compare(params, &fe, &twin, &scenario.tolerances, 0.0);
         return Ok(PoseValidation {
             pose: *pose,
             fe,
@@ -296,7 +296,7 @@ pub fn validate_pose(
     let tol = &scenario.tolerances;
     loop {
         let twin = twin::run(lumped.clone(), convergence.clone(), &config);
-        let verdict = compare::compare(params, &fe, &twin, tol);
+        let verdict = compare::compare(params, &fe, &twin, tol, config.sim.stiffness_damping_s);
         let converged = verdict.modes.iter().all(|m| {
             m.fft_gap_pct
                 .is_none_or(|g| g.abs() <= SWEEP_TARGET * tol.fft_vs_eigen_pct)

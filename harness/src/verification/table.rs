@@ -58,6 +58,7 @@ pub fn other_code_rows(scenario: &Scenario, v: &PoseValidation) -> Vec<Row> {
             quantity: c.quantity.clone(),
             unit: match c.rule {
                 Rule::RelativePct if c.quantity.starts_with("peak |H") => "m/N".into(),
+                Rule::RelativePct if c.quantity.starts_with("zeta") => String::new(),
                 Rule::RelativePct => "Hz".into(),
                 _ if c.quantity.starts_with("MAC") || c.quantity.starts_with("FRAC") => {
                     String::new()
@@ -94,6 +95,7 @@ pub fn golden_pose(v: &PoseValidation) -> GoldenPose {
         twin_extrapolated_hz: modes.iter().map(|m| m.twin_extrapolated_hz).collect(),
         twin_fft_hz: modes.iter().map(|m| m.twin_fft_hz).collect(),
         twin_esprit_hz: modes.iter().map(|m| m.twin_esprit_hz).collect(),
+        twin_plscf_hz: modes.iter().map(|m| m.twin_plscf_hz).collect(),
     }
 }
 

@@ -170,7 +170,7 @@ fn opt_signed(x: Option<f64>, width: usize, prec: usize) -> String {
 }
 
 /// `run`'s verdict table: the twin's settings, one line a mode (FE, the twin's eigen and
-/// extrapolated frequencies, its impulse test by FFT and ESPRIT, the MAC, the verdict), the
+/// extrapolated frequencies, its impulse test by FFT, ESPRIT and pLSCF, the MAC, the verdict), the
 /// shapes' orthogonality and the tolerances.
 pub fn verdict_table(scenario: &Scenario, v: &PoseValidation) -> String {
     let mut s = String::new();
@@ -207,7 +207,7 @@ pub fn verdict_table(scenario: &Scenario, v: &PoseValidation) -> String {
     let _ = writeln!(s);
     let _ = writeln!(
         s,
-        "{:>4} {:>10} {:>4} {:>10} {:>10} {:>9} {:>8} {:>8} {:>10} {:>8} {:>10} {:>8} {:>7}  verdict",
+        "{:>4} {:>10} {:>4} {:>10} {:>10} {:>9} {:>8} {:>8} {:>10} {:>8} {:>10} {:>8} {:>10} {:>8} {:>7}  verdict",
         "mode",
         "FE Hz",
         "twin",
@@ -220,12 +220,14 @@ pub fn verdict_table(scenario: &Scenario, v: &PoseValidation) -> String {
         "FFT-N%",
         "ESPRIT Hz",
         "ESP-N%",
+        "pLSCF Hz",
+        "pLS-N%",
         "MAC"
     );
     for m in &v.verdict.modes {
         let _ = writeln!(
             s,
-            "{:>4} {:>10.3} {:>4} {} {} {} {} {} {} {} {} {} {:>7.4}  {}",
+            "{:>4} {:>10.3} {:>4} {} {} {} {} {} {} {} {} {} {} {} {:>7.4}  {}",
             m.mode,
             m.fe_hz,
             m.twin_mode.map_or("-".to_string(), |t| t.to_string()),
@@ -238,6 +240,8 @@ pub fn verdict_table(scenario: &Scenario, v: &PoseValidation) -> String {
             opt_signed(m.fft_gap_pct, 8, 4),
             opt(m.twin_esprit_hz, 10, 3),
             opt_signed(m.esprit_gap_pct, 8, 4),
+            opt(m.twin_plscf_hz, 10, 3),
+            opt_signed(m.plscf_gap_pct, 8, 4),
             m.mac,
             if m.pass {
                 "pass".to_string()
@@ -259,8 +263,13 @@ pub fn verdict_table(scenario: &Scenario, v: &PoseValidation) -> String {
     );
     let _ = writeln!(
         s,
-        "tolerances: |inf - FE| <= {} %, |FFT - N| <= {} %, |ESPRIT - N| <= {} %, MAC >= {}",
-        t.eigen_vs_fe_pct, t.fft_vs_eigen_pct, t.esprit_vs_eigen_pct, t.mac_min
+        "tolerances: |inf - FE| <= {} %, |FFT - N| <= {} %, |ESPRIT - N| <= {} %, |pLSCF - N| \
+         <= {} %, MAC >= {}",
+        t.eigen_vs_fe_pct,
+        t.fft_vs_eigen_pct,
+        t.esprit_vs_eigen_pct,
+        t.plscf_vs_eigen_pct,
+        t.mac_min
     );
     let _ = writeln!(
         s,
