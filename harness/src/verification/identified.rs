@@ -213,13 +213,13 @@ pub const DEFAULT_PLSCF_VS_EIGEN_PCT: f64 = 0.075;
 
 /// The default of `[validation] plscf_damping_abs`: 0.005, a damping ratio, absolute. Judged
 /// only where the test is damped (`twin.damping_ratio` > 0; none of the suite is). Rapier's
-/// integration dissipates on its own: the undamped prototype at (60, 40, 775) identifies with
-/// zeta 6.5e-4 at its first mode, and with `twin.damping_ratio = 0.002` at 2.65e-3, the same
-/// 6.5e-4 above the twin's complex mode (`the_impulse_test_identified_with_its_damping` in
-/// `harness/tests/identify.rs` prints every mode). An implicit step of a spring dissipates of
-/// the order of omega h / 2 (1e-3 for the prototype's first mode, 3e-3 for its limb modes near
-/// 205 Hz at h = dt / 32 = 4.9e-6 s), so the added damping is absolute, not relative, and grows
-/// with the mode: 0.005 is above the limb modes' share, and the row catches a test damped by
-/// far more or less than its beta (a beta read twice, or not at all: 0.002 at the first mode
-/// and 0.0065 at 205 Hz for the prototype), not a percent of the damping.
+/// integration dissipates on its own, and the identified damping carries it as an excess:
+/// measured on the prototype at (60, 40, 775) with `twin.damping_ratio = 0.002`
+/// (`the_impulse_test_identified_with_its_damping` in `harness/tests/identify.rs`), modes 1 to 6
+/// (62 to 216 Hz) came out 6.5e-4, 7.0e-4, 9.6e-4, 1.81e-3, 1.97e-3 and 2.18e-3 above the twin's
+/// complex modes (0.0020 to 0.0069), and the undamped test identifies the same numbers as its
+/// damping (to 2e-5): an excess that grows with the mode's frequency (about 1e-5 a Hz at this
+/// step), absolute, not a share of the damping. 0.005 is the largest plus a little more than
+/// as much again, and still catches a beta applied twice or not at all (0.002 at the first
+/// mode, 0.0069 at the sixth).
 pub const DEFAULT_PLSCF_DAMPING_ABS: f64 = 0.005;
