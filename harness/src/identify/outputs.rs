@@ -133,12 +133,7 @@ pub fn sensor_shapes(
                         s.node,
                         frf_ids::pose_line(&p.frfs.pose),
                         ["X", "Y", "Z"][a],
-                        p.frfs
-                            .outputs
-                            .iter()
-                            .map(|x| x.name())
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                        responses(p)
                     ));
                 };
                 terms.push((o, d[a]));
@@ -162,6 +157,16 @@ pub fn sensor_shapes(
         }
     }
     Ok(out)
+}
+
+/// The responses a pose's FRF files measured, for a message: "1+X, 1+Y, ...".
+fn responses(p: &PoseIdentification) -> String {
+    p.frfs
+        .outputs
+        .iter()
+        .map(|x| x.name())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The nodes (positions at the first pose, mm) and the modes (node vectors in the base frame)
@@ -196,12 +201,7 @@ pub fn uff_modes(
                              FRF files have no response {l}{} there (responses: {})",
                             frf_ids::pose_line(&p.frfs.pose),
                             ["+X", "+Y", "+Z"][a],
-                            p.frfs
-                                .outputs
-                                .iter()
-                                .map(|x| x.name())
-                                .collect::<Vec<_>>()
-                                .join(", ")
+                            responses(p)
                         )
                     })?;
             }

@@ -189,6 +189,17 @@ pub fn columns(study: &Study) -> Vec<OutputColumn> {
 /// An output that could not be computed: refused (the design's input) or failed (a solver).
 struct Stop(Status, String);
 
+/// A solver that stopped: refused where it met the design's own input (a pose the plane or
+/// the cut cannot use), failed otherwise.
+fn stopped(input: bool, e: impl std::fmt::Display) -> Stop {
+    let status = if input {
+        Status::Refused
+    } else {
+        Status::Failed
+    };
+    Stop(status, e.to_string())
+}
+
 fn refused(e: impl std::fmt::Display) -> Stop {
     Stop(Status::Refused, e.to_string())
 }
@@ -214,16 +225,8 @@ fn outputs_of(study: &Study, s: &Scenario, out: &mut Vec<Option<f64>>) -> Result
                 modes: 1,
                 exclude_unreachable: false,
             };
-            let map = compute_map(&s.params, &spec, mark, &|| ()).map_err(|e| {
-                Stop(
-                    if e.is_input() {
-                        Status::Refused
-                    } else {
-                        Status::Failed
-                    },
-                    e.to_string(),
-                )
-            })?;
+            let map = compute_map(&s.params, &spec, mark, &|| ())
+                .map_err(|e| stopped(e.is_input(), e))?;
             (map.frequencies_hz, map.marks, map.points)
         } else {
             let points = grid.points().map_err(refused)?;
@@ -246,16 +249,8 @@ fn outputs_of(study: &Study, s: &Scenario, out: &mut Vec<Option<f64>>) -> Result
         }
     }
     if o.peak_compliance {
-        let map = compliance::compute(&s.params, grid, false, &none, &|| ()).map_err(|e| {
-            Stop(
-                if e.is_input() {
-                    Status::Refused
-                } else {
-                    Status::Failed
-                },
-                e.to_string(),
-            )
-        })?;
+        let map = compliance::compute(&s.params, grid, false, &none, &|| ())
+            .map_err(|e| stopped(e.is_input(), e))?;
         let peak = map
             .largest_peak()
             .ok_or_else(|| refused("the work plane's grid has no point in its disc"))?;
@@ -309,16 +304,7 @@ fn outputs_of(study: &Study, s: &Scenario, out: &mut Vec<Option<f64>>) -> Result
             1,
             &scan,
         )
-        .map_err(|e| {
-            Stop(
-                if e.is_input() {
-                    Status::Refused
-                } else {
-                    Status::Failed
-                },
-                e.to_string(),
-            )
-        })?;
+        .map_err(|e| stopped(e.is_input(), e))?;
         out.push(Some(t.lobes.a_lim_min_m * 1e3));
         out.push(Some(t.lobes.at_hz));
     }
